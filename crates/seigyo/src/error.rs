@@ -1,0 +1,50 @@
+//! The error type of the core library.
+
+use thiserror::Error;
+
+/// Everything the core can refuse, with a message that names the problem.
+///
+/// `Input` errors are the user's (a malformed expression, a meaningless model); `Computation` errors are
+/// the algorithm's (a solver that did not converge, an ill-posed request for this model).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum Error {
+    /// A malformed expression, with the 1-based column where the problem was found.
+    #[error("{message} at column {column} in \"{input}\"")]
+    Parse {
+        /// What was expected or what is wrong.
+        message: String,
+        /// 1-based character column.
+        column: usize,
+        /// The whole input, for the message.
+        input: String,
+    },
+    /// Input that parses but does not describe a valid object (non-causal, zero denominator, non-finite, ...).
+    #[error("{0}")]
+    InvalidInput(String),
+    /// A computation that cannot be done for this input (improper loop for a margin, not coprime, ...).
+    #[error("{0}")]
+    Unsupported(String),
+    /// A numerical method that failed (no convergence, singular system).
+    #[error("{0}")]
+    Numerical(String),
+}
+
+impl Error {
+    /// True for errors caused by the user's input (CLI exit code 2), false for computations (exit code 1).
+    pub fn is_input_error(&self) -> bool {
+        matches!(self, Error::Parse { .. } | Error::InvalidInput(_))
+    }
+
+    /// A short machine-readable kind, used in JSON error objects.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Error::Parse { .. } => "parse",
+            Error::InvalidInput(_) => "invalid_input",
+            Error::Unsupported(_) => "unsupported",
+            Error::Numerical(_) => "numerical",
+        }
+    }
+}
+
+/// Result alias of the core.
+pub type Result<T> = core::result::Result<T, Error>;

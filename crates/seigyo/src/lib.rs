@@ -1,0 +1,39 @@
+//! # seigyo — control-system analysis and design for plants with exact dead time
+//!
+//! The numerical core: no I/O, no printing. Front ends (the `seigyo` CLI, plotting, the studio) call it.
+//! One module per concept:
+//!
+//! | module | concept |
+//! |---|---|
+//! | [`linalg`] | matrices, eigenvalues, SVD, solves (faer; the home of later Schur/Riccati code) |
+//! | [`poly`] | polynomials: arithmetic, roots, minreal, Diophantine equations |
+//! | [`delay`] | quasi-polynomials `sum p_k(s) exp(-tau_k s)`: delays kept exact |
+//! | [`tf`] | SISO transfer functions with exact dead time |
+//! | [`ss`] | MIMO state space, realizations, and the internal-delay (LFT) form |
+//! | [`expr`] | the plant-expression parser of the conventions |
+//! | [`routh`] | the Routh–Hurwitz table |
+//! | [`freq`] | frequency response, Bode/Nyquist data, margins, sensitivity, Nyquist stability |
+//!
+//! Later issues add time responses, discretization, PID, CDM, robust design and identification as
+//! sibling modules on the same types.
+//!
+//! Conventions (units, coefficient order, JSON field names) are those of `docs/conventions.md`: coefficients in
+//! descending powers, time in seconds, angular frequency in rad/s, phase in degrees.
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod delay;
+pub mod error;
+pub mod expr;
+pub mod freq;
+pub mod linalg;
+pub mod poly;
+pub mod routh;
+pub mod ss;
+pub mod tf;
+
+pub use error::{Error, Result};
+pub use linalg::C64;
+pub use poly::Poly;
+pub use tf::Tf;

@@ -1,0 +1,365 @@
+//! Linear algebra: the one home of everything matrix-shaped.
+//!
+//! Dense factorizations come from [faer] (pinned in the workspace). This module wraps the few calls the
+//! core needs so that later Schur, Sylvester and Riccati code has a single place to live.
+//!
+//! Hand-written here, and why:
+//! - [`hessenberg_eigenvalues`]: the Francis double-shift QR iteration on an upper Hessenberg matrix
+//!   (Wilkinson & Reinsch, *Handbook for Automatic Computation* II, procedure `hqr`; Golub & Van Loan,
+//!   *Matrix Computations*, 4th ed., Alg. 7.5.2). faer 0.24 computes the same eigenvalues, but its blocked,
+//!   allocation-heavy path costs about 10 µs for a 4×4 companion matrix, and polynomial roots are in the
+//!   inner loop of margins, pole placement and the CDM screen optimisation. For small Hessenberg matrices this
+//!   routine takes well under a microsecond; if it ever fails to converge the caller falls back to faer.
+//! - [`balance`]: Parlett–Reinsch diagonal scaling by powers of two (exact in floating point), applied to
+//!   companion matrices before the QR iteration (Parlett & Reinsch, Numer. Math. 13, 1969).
+
+pub use faer::{Mat, MatRef};
+pub use num_complex::Complex64 as C64;
+
+use crate::error::{Error, Result};
+
+/// Eigenvalues of a general real square matrix (faer's nonsymmetric eigensolver).
+pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<C64>> {
+    if a.nrows() != a.ncols() {
+        return Err(Error::InvalidInput(format!(
+            "eigenvalues need a square matrix, got {}x{}",
+            a.nrows(),
+            a.ncols()
+        )));
+    }
+    if a.nrows() == 0 {
+        return Ok(Vec::new());
+    }
+    if a.as_ref().col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
+        return Err(Error::InvalidInput("matrix has non-finite entries".into()));
+    }
+    a.eigenvalues()
+        .map_err(|e| Error::Numerical(format!("eigenvalue iteration failed: {e:?}")))
+}
+
+/// Singular values of a real matrix, in nonincreasing order.
+pub fn singular_values(a: MatRef<'_, f64>) -> Result<Vec<f64>> {
+    if a.nrows() == 0 || a.ncols() == 0 {
+        return Ok(Vec::new());
+    }
+    a.singular_values()
+        .map_err(|e| Error::Numerical(format!("SVD failed: {e:?}")))
+}
+
+/// Full SVD `A = U diag(s) V^T` of a real matrix.
+pub fn svd(a: MatRef<'_, f64>) -> Result<(Mat<f64>, Vec<f64>, Mat<f64>)> {
+    let s = a
+        .svd()
+        .map_err(|e| Error::Numerical(format!("SVD failed: {e:?}")))?;
+    let sv = (0..a.nrows().min(a.ncols()))
+        .map(|i| s.S().column_vector()[i])
+        .collect();
+    Ok((s.U().to_owned(), sv, s.V().to_owned()))
+}
+
+/// Solves the square system `A x = b` by LU with full pivoting; fails when `A` is numerically singular
+/// (reciprocal condition estimate below `rcond_min`).
+pub fn solve(a: MatRef<'_, f64>, b: &[f64], rcond_min: f64) -> Result<Vec<f64>> {
+    let n = a.nrows();
+    if a.ncols() != n || b.len() != n {
+        return Err(Error::InvalidInput("solve: dimension mismatch".into()));
+    }
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let sv = singular_values(a)?;
+    let smax = sv[0];
+    let smin = sv[n - 1];
+    if !(smax > 0.0) || smin / smax < rcond_min {
+        return Err(Error::Numerical(format!(
+            "singular linear system (reciprocal condition number {:.3e})",
+            if smax > 0.0 { smin / smax } else { 0.0 }
+        )));
+    }
+    use faer::linalg::solvers::Solve;
+    let lu = a.full_piv_lu();
+    let rhs = Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
+    let x = lu.solve(&rhs);
+    Ok((0..n).map(|i| x[(i, 0)]).collect())
+}
+
+/// Solves the complex square system `A x = B` (several right-hand sides) by partial-pivoting LU.
+pub fn solve_complex(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Mat<C64> {
+    use faer::linalg::solvers::Solve;
+    a.partial_piv_lu().solve(b)
+}
+
+/// Parlett–Reinsch balancing of a dense row-major `n × n` matrix in place, by powers of two.
+pub fn balance(a: &mut [f64], n: usize) {
+    const RADIX: f64 = 2.0;
+    const SQRDX: f64 = RADIX * RADIX;
+    // Each sweep strictly reduces the norm; 100 sweeps is far beyond what any matrix needs.
+    for _sweep in 0..100 {
+        let mut done = true;
+        for i in 0..n {
+            let mut c = 0.0;
+            let mut r = 0.0;
+            for j in 0..n {
+                if j != i {
+                    c += a[j * n + i].abs();
+                    r += a[i * n + j].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let mut g = r / RADIX;
+            let mut cc = c;
+            while cc < g && f < 1e150 {
+                f *= RADIX;
+                cc *= SQRDX;
+            }
+            g = r * RADIX;
+            while cc > g && f > 1e-150 {
+                f /= RADIX;
+                cc /= SQRDX;
+            }
+            if (cc + r) / f < 0.95 * s {
+                done = false;
+                let ginv = 1.0 / f;
+                for j in 0..n {
+                    a[i * n + j] *= ginv;
+                }
+                for j in 0..n {
+                    a[j * n + i] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+}
+
+/// Eigenvalues of an upper Hessenberg matrix (row-major, `n × n`, destroyed) by the Francis
+/// double-shift QR iteration with exceptional shifts. Returns `None` if an eigenvalue needs more than
+/// 60 iterations (the caller then uses faer).
+pub fn hessenberg_eigenvalues(h: &mut [f64], n: usize) -> Option<Vec<C64>> {
+    // 1-based indexing in the iteration mirrors the published algorithm and keeps it checkable.
+    let at = |i: usize, j: usize| (i - 1) * n + (j - 1);
+    let mut wr = vec![0.0; n + 1];
+    let mut wi = vec![0.0; n + 1];
+    let mut anorm = 0.0;
+    for i in 1..=n {
+        for j in i.saturating_sub(1).max(1)..=n {
+            anorm += h[at(i, j)].abs();
+        }
+    }
+    let mut nn = n;
+    let mut t = 0.0;
+    while nn >= 1 {
+        let mut its = 0;
+        loop {
+            // Look for a single small subdiagonal element.
+            let mut l = nn;
+            while l >= 2 {
+                let mut s = h[at(l - 1, l - 1)].abs() + h[at(l, l)].abs();
+                if s == 0.0 {
+                    s = anorm;
+                }
+                if h[at(l, l - 1)].abs() + s == s {
+                    h[at(l, l - 1)] = 0.0;
+                    break;
+                }
+                l -= 1;
+            }
+            let mut x = h[at(nn, nn)];
+            if l == nn {
+                // One root found.
+                wr[nn] = x + t;
+                wi[nn] = 0.0;
+                nn -= 1;
+                break;
+            }
+            let mut y = h[at(nn - 1, nn - 1)];
+            let mut w = h[at(nn, nn - 1)] * h[at(nn - 1, nn)];
+            if l == nn - 1 {
+                // Two roots found.
+                let p = 0.5 * (y - x);
+                let q = p * p + w;
+                let mut z = q.abs().sqrt();
+                x += t;
+                if q >= 0.0 {
+                    z = p + z.copysign(p);
+                    wr[nn - 1] = x + z;
+                    wr[nn] = if z != 0.0 { x - w / z } else { x + z };
+                    wi[nn - 1] = 0.0;
+                    wi[nn] = 0.0;
+                } else {
+                    wr[nn - 1] = x + p;
+                    wr[nn] = x + p;
+                    wi[nn - 1] = -z;
+                    wi[nn] = z;
+                }
+                if nn < 2 {
+                    return None;
+                }
+                nn -= 2;
+                break;
+            }
+            if its == 60 {
+                return None;
+            }
+            if its == 10 || its == 20 || its == 40 {
+                // Exceptional shift.
+                t += x;
+                for i in 1..=nn {
+                    h[at(i, i)] -= x;
+                }
+                let s = h[at(nn, nn - 1)].abs() + h[at(nn - 1, nn - 2)].abs();
+                x = 0.75 * s;
+                y = x;
+                w = -0.4375 * s * s;
+            }
+            its += 1;
+            // Form the shift and look for two consecutive small subdiagonal elements.
+            let mut m = nn - 2;
+            let (mut p, mut q, mut r);
+            loop {
+                let z = h[at(m, m)];
+                let rr = x - z;
+                let ss = y - z;
+                p = (rr * ss - w) / h[at(m + 1, m)] + h[at(m, m + 1)];
+                q = h[at(m + 1, m + 1)] - z - rr - ss;
+                r = h[at(m + 2, m + 1)];
+                let s = p.abs() + q.abs() + r.abs();
+                p /= s;
+                q /= s;
+                r /= s;
+                if m == l {
+                    break;
+                }
+                let u = h[at(m, m - 1)].abs() * (q.abs() + r.abs());
+                let v = p.abs() * (h[at(m - 1, m - 1)].abs() + z.abs() + h[at(m + 1, m + 1)].abs());
+                if u + v == v {
+                    break;
+                }
+                m -= 1;
+            }
+            if !(p.is_finite() && q.is_finite() && r.is_finite()) {
+                return None;
+            }
+            for i in (m + 2)..=nn {
+                h[at(i, i - 2)] = 0.0;
+                if i != m + 2 {
+                    h[at(i, i - 3)] = 0.0;
+                }
+            }
+            // Double QR step on rows l..nn and columns m..nn.
+            for k in m..nn {
+                if k != m {
+                    p = h[at(k, k - 1)];
+                    q = h[at(k + 1, k - 1)];
+                    r = if k != nn - 1 { h[at(k + 2, k - 1)] } else { 0.0 };
+                    x = p.abs() + q.abs() + r.abs();
+                    if x != 0.0 {
+                        p /= x;
+                        q /= x;
+                        r /= x;
+                    }
+                }
+                let s = (p * p + q * q + r * r).sqrt().copysign(p);
+                if s != 0.0 {
+                    if k == m {
+                        if l != m {
+                            h[at(k, k - 1)] = -h[at(k, k - 1)];
+                        }
+                    } else {
+                        h[at(k, k - 1)] = -s * x;
+                    }
+                    p += s;
+                    x = p / s;
+                    y = q / s;
+                    let z = r / s;
+                    q /= p;
+                    r /= p;
+                    for j in k..=nn {
+                        let mut pp = h[at(k, j)] + q * h[at(k + 1, j)];
+                        if k != nn - 1 {
+                            pp += r * h[at(k + 2, j)];
+                            h[at(k + 2, j)] -= pp * z;
+                        }
+                        h[at(k + 1, j)] -= pp * y;
+                        h[at(k, j)] -= pp * x;
+                    }
+                    let mmin = if nn < k + 3 { nn } else { k + 3 };
+                    for i in l..=mmin {
+                        let mut pp = x * h[at(i, k)] + y * h[at(i, k + 1)];
+                        if k != nn - 1 {
+                            pp += z * h[at(i, k + 2)];
+                            h[at(i, k + 2)] -= pp * r;
+                        }
+                        h[at(i, k + 1)] -= pp * q;
+                        h[at(i, k)] -= pp;
+                    }
+                }
+            }
+            if l >= nn - 1 {
+                break;
+            }
+        }
+    }
+    Some((1..=n).map(|i| C64::new(wr[i], wi[i])).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sorted(mut v: Vec<C64>) -> Vec<C64> {
+        v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+        v
+    }
+
+    /// The hand-written QR iteration against faer's eigensolver on random Hessenberg matrices.
+    #[test]
+    fn hqr_matches_faer_on_random_hessenberg() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for n in 1..=9 {
+            for _ in 0..20 {
+                let mut h = vec![0.0; n * n];
+                for i in 0..n {
+                    for j in 0..n {
+                        if i <= j + 1 {
+                            h[i * n + j] = rnd();
+                        }
+                    }
+                }
+                let m = Mat::<f64>::from_fn(n, n, |i, j| h[i * n + j]);
+                let ours = sorted(hessenberg_eigenvalues(&mut h.clone(), n).expect("converges"));
+                let theirs = sorted(eigenvalues(m.as_ref()).unwrap());
+                // Compare as multisets: every eigenvalue of ours close to one of faer's.
+                for z in &ours {
+                    let d = theirs.iter().map(|w| (z - w).norm()).fold(f64::INFINITY, f64::min);
+                    assert!(d < 1e-8, "n={n}: {z} not among {theirs:?}");
+                }
+                let sum_ours: C64 = ours.iter().sum();
+                let trace: f64 = (0..n).map(|i| m[(i, i)]).sum();
+                assert!((sum_ours.re - trace).abs() < 1e-10 * (1.0 + trace.abs()));
+            }
+        }
+    }
+
+    #[test]
+    fn balance_keeps_eigenvalues() {
+        // A badly scaled matrix with known eigenvalues 1, 2, 3 (upper triangular in disguise).
+        let n = 3;
+        let mut a = vec![1.0, 1e6, 1e12, 0.0, 2.0, 1e6, 0.0, 0.0, 3.0];
+        balance(&mut a, n);
+        let ev = sorted(hessenberg_eigenvalues(&mut a, n).unwrap());
+        for (k, z) in ev.iter().enumerate() {
+            assert!((z.re - (k as f64 + 1.0)).abs() < 1e-12 && z.im == 0.0);
+        }
+    }
+}
