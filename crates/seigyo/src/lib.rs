@@ -26,11 +26,12 @@
 pub mod delay;
 pub mod error;
 pub mod expr;
-pub mod freq;
+// pub mod freq;
 pub mod linalg;
 pub mod poly;
 pub mod routh;
-pub mod ss;
+pub mod serde_util;
+// pub mod ss;
 pub mod tf;
 
 pub use error::{Error, Result};

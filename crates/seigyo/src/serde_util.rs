@@ -1,0 +1,48 @@
+//! Serialisation helpers: complex numbers as `{"re", "im"}` and non-finite numbers as `null`, as the
+//! conventions fix for JSON output.
+
+use crate::linalg::C64;
+use serde::ser::{SerializeSeq, SerializeStruct};
+use serde::Serializer;
+
+/// A complex number as `{"re": .., "im": ..}`.
+pub struct ReIm(pub C64);
+
+impl serde::Serialize for ReIm {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut st = s.serialize_struct("Complex", 2)?;
+        st.serialize_field("re", &finite(self.0.re))?;
+        st.serialize_field("im", &finite(self.0.im))?;
+        st.end()
+    }
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// A list of complex numbers as `[{"re", "im"}, ...]`.
+pub fn complex_vec<S: Serializer>(v: &[C64], s: S) -> Result<S::Ok, S::Error> {
+    let mut seq = s.serialize_seq(Some(v.len()))?;
+    for z in v {
+        seq.serialize_element(&ReIm(*z))?;
+    }
+    seq.end()
+}
+
+/// A number, `null` when infinite or NaN.
+pub fn finite_or_null<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    match finite(*x) {
+        Some(v) => s.serialize_f64(v),
+        None => s.serialize_none(),
+    }
+}
+
+/// A list of numbers, each `null` when infinite or NaN.
+pub fn finite_vec<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+    let mut seq = s.serialize_seq(Some(v.len()))?;
+    for x in v {
+        seq.serialize_element(&finite(*x))?;
+    }
+    seq.end()
+}
