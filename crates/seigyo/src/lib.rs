@@ -26,7 +26,7 @@
 pub mod delay;
 pub mod error;
 pub mod expr;
-// pub mod freq;
+pub mod freq;
 pub mod linalg;
 pub mod poly;
 pub mod routh;

@@ -1,0 +1,257 @@
+//! Margins and Nyquist stability against independent truths (closed forms, published values recomputed by
+//! an independent bisection written here, and root counts of characteristic polynomials).
+
+use seigyo::expr::parse;
+use seigyo::freq::{margins, nyquist_stability, rhp_zeros_quasi, sensitivity};
+use seigyo::{Poly, Tf, C64};
+use std::f64::consts::PI;
+
+/// Bisection for a sign change of `f` on `[a, b]` (test-local, independent of the library).
+fn root(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let fa0 = f(a);
+    assert!(fa0 * f(b) < 0.0, "no bracket");
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if (f(m) > 0.0) == (fa0 > 0.0) { a = m } else { b = m }
+    }
+    0.5 * (a + b)
+}
+
+/// Seed 002 eq. (16): for `s + a + K exp(-s) = 0` (P control of `exp(-s)/(s+a)`), the limit gain is
+/// `sqrt(y1^2 + a^2)`, `y1` the root of `tan y = -y/a` in `(0, pi)`. So the gain margin of `exp(-s)/(s+a)`
+/// is that value, at the phase crossover `w = y1`.
+#[test]
+fn gain_margin_of_first_order_plus_delay_matches_seed_002_eq16() {
+    for a in [0.25, 0.5, 1.0, 2.0, 5.0, 20.0] {
+        // tan y = -y/a  <=>  a sin y + y cos y = 0, in (pi/2, pi) for a > 0.
+        let y1 = root(|y| a * y.sin() + y * y.cos(), PI / 2.0, PI);
+        let want = (y1 * y1 + a * a).sqrt();
+        let l = parse(&format!("exp(-s)/(s+{a})")).unwrap();
+        let m = margins(&l).unwrap();
+        let gm = m.gain_margin.unwrap();
+        assert!((gm - want).abs() <= 1e-10 * want, "a={a}: {gm} vs {want}");
+        assert!((m.phase_crossover_rad_s.unwrap() - y1).abs() <= 1e-10 * y1);
+        // The loop K exp(-s)/(s+a) is stable exactly for K below that limit (and a + K > 0).
+        for (k, stable) in [(0.98 * want, true), (1.02 * want, false)] {
+            let lk = parse(&format!("{k}*exp(-s)/(s+{a})")).unwrap();
+            assert_eq!(nyquist_stability(&lk).unwrap().stable, stable, "a={a}, K={k}");
+        }
+    }
+}
+
+/// `K exp(-T s)/s`: gain crossover at `w = K`, `PM = 90° - K T`, phase crossover at `pi/(2T)`, `GM = pi/(2 K T)`,
+/// delay margin `(pi/2 - K T)/K`.
+#[test]
+fn integrator_plus_delay_closed_forms() {
+    for (k, t) in [(1.0, 0.1), (2.0, 0.3), (10.0, 0.01), (0.5, 2.0)] {
+        let l = Tf::with_delay(Poly::constant(k), Poly::new([1.0, 0.0]), t).unwrap();
+        let m = margins(&l).unwrap();
+        let pm = 90.0 - (k * t).to_degrees();
+        assert!((m.gain_crossover_rad_s.unwrap() - k).abs() < 1e-12 * k);
+        assert!((m.phase_margin_deg.unwrap() - pm).abs() < 1e-9, "{:?}", m.phase_margin_deg);
+        assert!((m.phase_crossover_rad_s.unwrap() - PI / (2.0 * t)).abs() < 1e-9 / t);
+        assert!((m.gain_margin.unwrap() - PI / (2.0 * k * t)).abs() < 1e-9);
+        assert!((m.delay_margin_s.unwrap() - (PI / 2.0 - k * t) / k).abs() < 1e-12);
+        assert_eq!(m.closed_loop_stable, k * t < PI / 2.0);
+        assert_eq!(m.method, "exact");
+        // Phase crossovers repeat every 2 pi / T: w_m = (4m + 1) pi / (2T); GM grows like w_m / K.
+        for (i, p) in m.crossings.phase.iter().enumerate() {
+            let w = (4.0 * i as f64 + 1.0) * PI / (2.0 * t);
+            assert!((p.w_rad_s - w).abs() < 1e-8 * w, "crossing {i}: {} vs {w}", p.w_rad_s);
+            assert!((p.gain_margin - w / k).abs() < 1e-8 * w / k);
+        }
+        assert!(m.crossings.phase.len() >= 2);
+    }
+}
+
+/// `K / (s (s+1) (s+2))`: phase crossover at `sqrt(2)`, `GM = 6/K` (Routh: `s^3 + 3 s^2 + 2 s + K`).
+#[test]
+fn third_order_rational_closed_form() {
+    for k in [0.5, 1.0, 3.0, 5.9, 6.1, 12.0] {
+        let l = parse(&format!("{k}/(s*(s+1)*(s+2))")).unwrap();
+        let m = margins(&l).unwrap();
+        assert!((m.phase_crossover_rad_s.unwrap() - 2f64.sqrt()).abs() < 1e-12);
+        assert!((m.gain_margin.unwrap() - 6.0 / k).abs() < 1e-12 * 6.0 / k);
+        assert_eq!(m.closed_loop_stable, k < 6.0);
+        // PM from an independent bisection on |L(jw)| = 1.
+        let mag = |w: f64| (k / (w * ((1.0 + w * w) * (4.0 + w * w)).sqrt())).ln();
+        let wc = root(mag, 1e-6, 1e3);
+        let ph = -90.0 - wc.atan().to_degrees() - (wc / 2.0).atan().to_degrees();
+        assert!((m.gain_crossover_rad_s.unwrap() - wc).abs() < 1e-9 * wc);
+        assert!((m.phase_margin_deg.unwrap() - (180.0 + ph)).abs() < 1e-8);
+    }
+}
+
+/// Seed 003 §5 prints two open loops and Table 7 their phase margins, 98.427° (optimal servo) and 52.936°
+/// (CDM). Recomputed here by bisection on `|L(jw)| = 1` with a direct evaluation of the printed rational
+/// functions. The optimal-servo value holds. For the CDM loop *as printed*, `(2.125 s + 3.15)/(...)`, the
+/// phase margin is 52.683°, not 52.936°: the table's value belongs to `2.125 s + 3.125`, which is the exact
+/// CDM solution for `gamma = [2.5, 2]`, `tau = 1` (`a1 = 3.125`, `a0 = a1/tau`). So "3.15" is a misprint of
+/// 3.125; both loops are tested with their true margins.
+#[test]
+fn seed_003_phase_margins() {
+    let den = |s: C64| 0.25 * s * s * s + 1.25 * s * s + s;
+    let cases: [(&str, Box<dyn Fn(C64) -> C64>, f64); 3] = [
+        ("(2.7616*s^2 + 9.0614*s + 10)/(0.25*s^3 + 1.25*s^2 + s)", Box::new(move |s| (2.7616 * s * s + 9.0614 * s + 10.0) / den(s)), 98.427),
+        ("(2.125*s + 3.125)/(0.25*s^3 + 1.25*s^2 + s)", Box::new(move |s| (2.125 * s + 3.125) / den(s)), 52.936),
+        ("(2.125*s + 3.15)/(0.25*s^3 + 1.25*s^2 + s)", Box::new(move |s| (2.125 * s + 3.15) / den(s)), 52.683),
+    ];
+    for (expr, f, seed_or_true) in cases {
+        let wc = root(|w| f(C64::new(0.0, w)).norm().ln(), 1e-3, 1e3);
+        let pm_independent = 180.0 + f(C64::new(0.0, wc)).arg().to_degrees();
+        let m = margins(&parse(expr).unwrap()).unwrap();
+        assert!((m.phase_margin_deg.unwrap() - pm_independent).abs() < 1e-9, "{expr}");
+        assert!((m.phase_margin_deg.unwrap() - seed_or_true).abs() < 1e-3, "{expr}: {:?}", m.phase_margin_deg);
+        // Table 7: infinite gain margin (phase never reaches -180°).
+        assert!(m.gain_margin.is_none() && m.crossings.phase.is_empty());
+        assert!(m.closed_loop_stable);
+    }
+}
+
+/// The Nyquist verdict against the roots of the closed-loop characteristic polynomial, on many random
+/// rational loops (stable and unstable open loops, integrators).
+#[test]
+fn nyquist_agrees_with_closed_loop_roots() {
+    let mut seed = 0xdeadbeefu64;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut checked = 0;
+    for _ in 0..400 {
+        let nd = 1 + (rnd() * 4.0) as usize;
+        let nn = (rnd() * nd as f64) as usize;
+        let mut den: Vec<f64> = (0..=nd).map(|_| rnd() * 4.0 - 1.0).collect();
+        den[0] = 1.0;
+        if rnd() < 0.2 {
+            *den.last_mut().unwrap() = 0.0; // an integrator
+        }
+        let num: Vec<f64> = (0..=nn).map(|_| rnd() * 6.0 - 3.0).collect();
+        let (n, d) = (Poly::new(num), Poly::new(den));
+        if n.is_zero() {
+            continue;
+        }
+        let l = Tf::rational(n.clone(), d.clone()).unwrap();
+        let cl = &d + &n;
+        let r = cl.roots().unwrap();
+        let ol = d.roots().unwrap();
+        if r.iter().chain(ol.iter()).any(|z| z.re.abs() < 1e-4 * (1.0 + z.norm()) && !(z.norm() == 0.0)) {
+            continue;
+        }
+        let want = r.iter().filter(|z| z.re > 0.0).count() as i64;
+        let ny = nyquist_stability(&l).unwrap();
+        assert_eq!(ny.closed_loop_rhp_poles, Some(want), "L = {l}: roots {r:?}");
+        assert_eq!(ny.stable, want == 0);
+        checked += 1;
+    }
+    assert!(checked > 250, "{checked}");
+}
+
+/// With delays: the Nyquist count `Z = N + P` equals the argument-principle count on the characteristic
+/// quasi-polynomial itself, and matches the known stability boundary of `K exp(-s)/(s - a)` (unstable open
+/// loop, P = 1): stable iff `a < K < sqrt(y^2 + a^2)` with `y` the root in `(0, pi)` of `y cot y = -a`... here
+/// checked through the independent quasi-polynomial count.
+#[test]
+fn nyquist_with_delay_agrees_with_quasi_polynomial_count() {
+    let loops = [
+        "2*exp(-0.1*s)/(0.1*s+1)",
+        "5*exp(-0.5*s)/(s+1)",
+        "0.6*exp(-1*s)/(s-0.5)",
+        "0.9*exp(-0.5*s)/(s-0.5)",
+        "3*exp(-0.2*s)/(s*(s+1))",
+        "30*exp(-0.2*s)/(s*(s+1))",
+        "0.4*exp(-0.008*s)/(1e-3*s^2 + 0.05*s + 1)",
+        "exp(-0.3*s)*(s+2)/((s+1)*(s^2+0.2*s+4))",
+    ];
+    for e in loops {
+        let l = parse(e).unwrap();
+        let ny = nyquist_stability(&l).unwrap();
+        let cl = l.den() + l.num();
+        let z = rhp_zeros_quasi(&cl).unwrap();
+        assert_eq!(ny.closed_loop_rhp_poles, Some(z), "{e}");
+        assert_eq!(ny.stable, z == 0, "{e}");
+    }
+}
+
+/// A neutral loop: `L = K exp(-s)` with `|K| >= 1` is not stable whatever a finite count says.
+#[test]
+fn neutral_loop_with_radius_at_least_one_is_unstable() {
+    assert!(!nyquist_stability(&parse("1.2*exp(-0.1*s)").unwrap()).unwrap().stable);
+    assert!(!nyquist_stability(&parse("exp(-0.1*s)").unwrap()).unwrap().stable);
+    let ok = nyquist_stability(&parse("0.4*exp(-0.008*s)").unwrap()).unwrap();
+    assert!(ok.stable);
+    // Biproper loop with delay, |L(inf)| = 0.5: (s+2)/(2s+1) e^{-s}
+    let m = margins(&parse("0.4*exp(-0.008*s)").unwrap()).unwrap();
+    // phase crossovers at (2m+1) pi / 0.008, gain margin 2.5 each
+    assert!((m.gain_margin.unwrap() - 2.5).abs() < 1e-12);
+    assert!((m.crossings.phase[0].w_rad_s - PI / 0.008).abs() < 1e-8);
+    assert!(m.phase_margin_deg.is_none() && m.delay_margin_s.is_none());
+}
+
+/// Sensitivity peaks: for `L = 1/s` (|S| = w/sqrt(1+w^2) -> 1, |T| = 1/sqrt(1+w^2) -> 1) no interior peak;
+/// for `L = K e^{-s}/(s+1)` the peak equals the inverse of the closest distance of L(jw) to -1, recomputed
+/// here on a dense independent grid.
+#[test]
+fn sensitivity_peak_is_inverse_distance_to_minus_one() {
+    let l = parse("2*exp(-0.1*s)/(0.1*s+1)").unwrap();
+    let s = sensitivity(&l, None).unwrap();
+    let mut dmin = f64::INFINITY;
+    let mut wbest = 0.0;
+    let mut w = 1e-2;
+    while w < 1e3 {
+        let v = C64::new(0.0, -0.1 * w).exp() * 2.0 / C64::new(1.0, 0.1 * w);
+        let d = (v + 1.0).norm();
+        if d < dmin {
+            dmin = d;
+            wbest = w;
+        }
+        w *= 1.0 + 1e-5;
+    }
+    assert!((s.ms - 1.0 / dmin).abs() < 1e-6 * s.ms, "{} vs {}", s.ms, 1.0 / dmin);
+    assert!((s.ms_w_rad_s - wbest).abs() < 1e-3 * wbest);
+}
+
+/// Margins refuse an improper loop with a clear message.
+#[test]
+fn improper_loop_is_refused() {
+    let e = margins(&parse("s+1").unwrap()).unwrap_err().to_string();
+    assert!(e.contains("improper"), "{e}");
+}
+
+/// Loops with an internal delay take the sampled path and say so; they agree with the exact path on a loop
+/// that can be written both ways.
+#[test]
+fn sampled_path_agrees_with_exact_path() {
+    // exp(-s)/(s+1) written with a common factor that keeps the numerator multi-term: (e^{-s} + e^{-2s})/(s+1)
+    let l = parse("(exp(-s) + 0.5*exp(-2*s))/(s+1)").unwrap();
+    let m = margins(&l).unwrap();
+    assert_eq!(m.method, "sampled");
+    assert!(m.warnings.iter().any(|w| w.contains("sampling")));
+    // independent: phase crossover where Im L = 0, Re L < 0, first one.
+    let f = |w: f64| {
+        let s = C64::new(0.0, w);
+        ((-s).exp() + 0.5 * (-2.0 * s).exp()) / (s + 1.0)
+    };
+    let w1 = m.crossings.phase[0].w_rad_s;
+    assert!(f(w1).im.abs() < 1e-10 && f(w1).re < 0.0);
+    assert!((m.crossings.phase[0].gain_margin - 1.0 / f(w1).norm()).abs() < 1e-9);
+}
+
+/// Unstable first-order plant with delay under P control, `s - a + K exp(-s) = 0` (`a = 0.5`): on the stability
+/// boundary `s = jw` gives `K cos w = a`, `w = K sin w`, i.e. `tan w = w / a`, `K = sqrt(w^2 + a^2)` (the
+/// unstable-pole counterpart of seed 002 eq. 15-16); below `K = a` the loop cannot hold the pole. The Nyquist
+/// count (P = 1) must give exactly the interval `a < K < K_max`.
+#[test]
+fn unstable_plant_with_delay_stability_interval() {
+    let a: f64 = 0.5;
+    let w = root(|w| w.sin() * a - w * w.cos(), 1e-6, PI / 2.0 - 1e-9);
+    let kmax = (w * w + a * a).sqrt();
+    for (k, want) in [(0.45, false), (0.55, true), (1.0, true), (0.99 * kmax, true), (1.01 * kmax, false)] {
+        let l = parse(&format!("{k}*exp(-s)/(s-{a})")).unwrap();
+        let ny = nyquist_stability(&l).unwrap();
+        assert_eq!(ny.open_loop_rhp_poles, 1);
+        assert_eq!(ny.stable, want, "K={k}, Kmax={kmax}");
+    }
+}
