@@ -31,7 +31,7 @@ pub mod linalg;
 pub mod poly;
 pub mod routh;
 pub mod serde_util;
-// pub mod ss;
+pub mod ss;
 pub mod tf;
 
 pub use error::{Error, Result};

@@ -1,0 +1,510 @@
+//! State space: MIMO `(A, B, C, D)` for delay-free parts, realizations of transfer functions, series /
+//! parallel / feedback, minimal realizations, and the linear-fractional (internal-delay) form
+//! `y = P11 u + P12 w, z = P21 u + P22 w, w_i(t) = z_i(t - tau_i)` that time simulation uses.
+
+use crate::error::{Error, Result};
+use crate::linalg::{self, Mat, MatRef, C64};
+use crate::poly::Poly;
+use crate::tf::Tf;
+
+/// A continuous-time state-space model `x' = A x + B u`, `y = C x + D u`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateSpace {
+    /// `n × n`.
+    pub a: Mat<f64>,
+    /// `n × m`.
+    pub b: Mat<f64>,
+    /// `p × n`.
+    pub c: Mat<f64>,
+    /// `p × m`.
+    pub d: Mat<f64>,
+}
+
+fn blockdiag(x: MatRef<'_, f64>, y: MatRef<'_, f64>) -> Mat<f64> {
+    let mut m = Mat::zeros(x.nrows() + y.nrows(), x.ncols() + y.ncols());
+    for i in 0..x.nrows() {
+        for j in 0..x.ncols() {
+            m[(i, j)] = x[(i, j)];
+        }
+    }
+    for i in 0..y.nrows() {
+        for j in 0..y.ncols() {
+            m[(x.nrows() + i, x.ncols() + j)] = y[(i, j)];
+        }
+    }
+    m
+}
+
+fn norm_max(m: MatRef<'_, f64>) -> f64 {
+    let mut v: f64 = 0.0;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            v = v.max(m[(i, j)].abs());
+        }
+    }
+    v
+}
+
+impl StateSpace {
+    /// A model from its matrices; checks dimensions and finiteness.
+    pub fn new(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>, d: Mat<f64>) -> Result<Self> {
+        let n = a.nrows();
+        if a.ncols() != n || b.nrows() != n || c.ncols() != n || d.nrows() != c.nrows() || d.ncols() != b.ncols() {
+            return Err(Error::InvalidInput(format!(
+                "state-space dimensions do not fit: A {}x{}, B {}x{}, C {}x{}, D {}x{}",
+                a.nrows(), a.ncols(), b.nrows(), b.ncols(), c.nrows(), c.ncols(), d.nrows(), d.ncols()
+            )));
+        }
+        for m in [&a, &b, &c, &d] {
+            if !(norm_max(m.as_ref()).is_finite()) {
+                return Err(Error::InvalidInput("state-space matrices have non-finite entries".into()));
+            }
+        }
+        Ok(StateSpace { a, b, c, d })
+    }
+
+    /// Number of states.
+    pub fn nstates(&self) -> usize {
+        self.a.nrows()
+    }
+    /// Number of inputs.
+    pub fn ninputs(&self) -> usize {
+        self.b.ncols()
+    }
+    /// Number of outputs.
+    pub fn noutputs(&self) -> usize {
+        self.c.nrows()
+    }
+
+    /// Controllable canonical realization of a proper rational SISO transfer function (no delay), after
+    /// cancelling common pole–zero pairs (tolerance `sqrt(eps)`), so the result is minimal.
+    pub fn from_tf(g: &Tf) -> Result<Self> {
+        let (n, d, t) = g.as_rational_delay().ok_or_else(|| {
+            Error::Unsupported("only a rational transfer function has a delay-free state-space realization".into())
+        })?;
+        if t != 0.0 {
+            return Err(Error::Unsupported(
+                "the model has a delay: use DelaySs::from_tf for the internal-delay (LFT) form".into(),
+            ));
+        }
+        let (n, d) = if n.is_zero() {
+            (n.clone(), Poly::constant(1.0))
+        } else {
+            let (n2, d2, _) = crate::poly::cancel_common_roots(n, d, f64::EPSILON.sqrt())?;
+            (n2, d2)
+        };
+        Self::from_polys(&n, &d)
+    }
+
+    /// Controllable canonical form of `num/den` (proper): companion `A` with the last row `-a_i`.
+    pub fn from_polys(num: &Poly, den: &Poly) -> Result<Self> {
+        if den.is_zero() {
+            return Err(Error::InvalidInput("zero denominator".into()));
+        }
+        let nd = den.degree();
+        if !num.is_zero() && num.degree() > nd {
+            return Err(Error::Unsupported("improper transfer function: no state-space realization".into()));
+        }
+        let lead = den.leading();
+        let a_c: Vec<f64> = (0..=nd).map(|k| den.coeff(k) / lead).collect(); // ascending, a_c[nd] = 1
+        let b_c: Vec<f64> = (0..=nd).map(|k| num.coeff(k) / lead).collect();
+        let dd = b_c[nd];
+        let mut a = Mat::zeros(nd, nd);
+        for i in 0..nd.saturating_sub(1) {
+            a[(i, i + 1)] = 1.0;
+        }
+        for j in 0..nd {
+            a[(nd - 1, j)] = -a_c[j];
+        }
+        let mut b = Mat::zeros(nd, 1);
+        if nd > 0 {
+            b[(nd - 1, 0)] = 1.0;
+        }
+        let mut c = Mat::zeros(1, nd);
+        for j in 0..nd {
+            c[(0, j)] = b_c[j] - dd * a_c[j];
+        }
+        let d = Mat::from_fn(1, 1, |_, _| dd);
+        StateSpace::new(a, b, c, d)
+    }
+
+    /// Characteristic polynomial `det(sI - M)` from the eigenvalues.
+    fn charpoly(m: MatRef<'_, f64>) -> Result<Poly> {
+        let ev = linalg::eigenvalues(m)?;
+        Ok(Poly::from_roots(&ev, 1.0))
+    }
+
+    /// The transfer function from input `j` to output `i`: `C_i (sI - A)^-1 B_j + D_ij`, with
+    /// `num = det(sI - A + B_j C_i) - det(sI - A) + D_ij det(sI - A)` (the identity behind MATLAB's `ss2tf`).
+    pub fn to_tf(&self, i: usize, j: usize) -> Result<Tf> {
+        if i >= self.noutputs() || j >= self.ninputs() {
+            return Err(Error::InvalidInput(format!("no channel ({i}, {j})")));
+        }
+        let n = self.nstates();
+        let dij = self.d[(i, j)];
+        if n == 0 {
+            return Tf::gain(dij);
+        }
+        let pa = Self::charpoly(self.a.as_ref())?;
+        let abc = Mat::from_fn(n, n, |r, s| self.a[(r, s)] - self.b[(r, j)] * self.c[(i, s)]);
+        let pabc = Self::charpoly(abc.as_ref())?;
+        let num = &(&pabc - &pa) + &pa.scale(dij);
+        // Clean rounding-level coefficients relative to the characteristic polynomial.
+        let scale = pa.norm_inf().max(pabc.norm_inf());
+        let num = Poly::new(num.raw().iter().map(|c| if c.abs() <= 1e-13 * scale { 0.0 } else { *c }).collect::<Vec<_>>());
+        Tf::rational(num, pa)
+    }
+
+    /// `G(jw)` for all channels, `p × m` complex.
+    pub fn eval_jw(&self, w: f64) -> Mat<C64> {
+        let n = self.nstates();
+        let (p, m) = (self.noutputs(), self.ninputs());
+        let mut out = Mat::from_fn(p, m, |i, j| C64::new(self.d[(i, j)], 0.0));
+        if n == 0 {
+            return out;
+        }
+        let sia = Mat::from_fn(n, n, |i, j| {
+            C64::new(if i == j { 0.0 } else { 0.0 }, if i == j { w } else { 0.0 }) - self.a[(i, j)]
+        });
+        let bc = Mat::from_fn(n, m, |i, j| C64::new(self.b[(i, j)], 0.0));
+        let x = linalg::solve_complex(sia.as_ref(), bc.as_ref());
+        for i in 0..p {
+            for j in 0..m {
+                let mut acc = C64::new(0.0, 0.0);
+                for k in 0..n {
+                    acc += self.c[(i, k)] * x[(k, j)];
+                }
+                out[(i, j)] += acc;
+            }
+        }
+        out
+    }
+
+    /// Series connection: `self` first, then `o` (`y = G_o G_self u`).
+    pub fn series(&self, o: &StateSpace) -> Result<StateSpace> {
+        if o.ninputs() != self.noutputs() {
+            return Err(Error::InvalidInput("series: output and input sizes differ".into()));
+        }
+        let (n1, n2) = (self.nstates(), o.nstates());
+        let a = Mat::from_fn(n1 + n2, n1 + n2, |i, j| match (i < n1, j < n1) {
+            (true, true) => self.a[(i, j)],
+            (true, false) => 0.0,
+            (false, true) => (0..o.ninputs()).map(|k| o.b[(i - n1, k)] * self.c[(k, j)]).sum(),
+            (false, false) => o.a[(i - n1, j - n1)],
+        });
+        let b = Mat::from_fn(n1 + n2, self.ninputs(), |i, j| {
+            if i < n1 { self.b[(i, j)] } else { (0..o.ninputs()).map(|k| o.b[(i - n1, k)] * self.d[(k, j)]).sum() }
+        });
+        let c = Mat::from_fn(o.noutputs(), n1 + n2, |i, j| {
+            if j < n1 { (0..o.ninputs()).map(|k| o.d[(i, k)] * self.c[(k, j)]).sum() } else { o.c[(i, j - n1)] }
+        });
+        let d = Mat::from_fn(o.noutputs(), self.ninputs(), |i, j| (0..o.ninputs()).map(|k| o.d[(i, k)] * self.d[(k, j)]).sum());
+        StateSpace::new(a, b, c, d)
+    }
+
+    /// Parallel connection `G_self + G_o`.
+    pub fn parallel(&self, o: &StateSpace) -> Result<StateSpace> {
+        if o.ninputs() != self.ninputs() || o.noutputs() != self.noutputs() {
+            return Err(Error::InvalidInput("parallel: sizes differ".into()));
+        }
+        let a = blockdiag(self.a.as_ref(), o.a.as_ref());
+        let n1 = self.nstates();
+        let b = Mat::from_fn(a.nrows(), self.ninputs(), |i, j| if i < n1 { self.b[(i, j)] } else { o.b[(i - n1, j)] });
+        let c = Mat::from_fn(self.noutputs(), a.ncols(), |i, j| if j < n1 { self.c[(i, j)] } else { o.c[(i, j - n1)] });
+        let d = Mat::from_fn(self.noutputs(), self.ninputs(), |i, j| self.d[(i, j)] + o.d[(i, j)]);
+        StateSpace::new(a, b, c, d)
+    }
+
+    /// Negative feedback `y = G1 (r - G2 y)`; needs `I + D1 D2` invertible (a well-posed loop).
+    pub fn feedback(&self, g2: &StateSpace) -> Result<StateSpace> {
+        let (p1, m1) = (self.noutputs(), self.ninputs());
+        if g2.ninputs() != p1 || g2.noutputs() != m1 {
+            return Err(Error::InvalidInput("feedback: sizes do not fit".into()));
+        }
+        let (n1, n2) = (self.nstates(), g2.nstates());
+        // F = (I + D1 D2)^-1, computed column by column.
+        let idd = Mat::from_fn(p1, p1, |i, j| (if i == j { 1.0 } else { 0.0 }) + (0..m1).map(|k| self.d[(i, k)] * g2.d[(k, j)]).sum::<f64>());
+        let mut f = Mat::zeros(p1, p1);
+        for j in 0..p1 {
+            let e: Vec<f64> = (0..p1).map(|i| if i == j { 1.0 } else { 0.0 }).collect();
+            let col = linalg::solve(idd.as_ref(), &e, 1e-13).map_err(|_| {
+                Error::InvalidInput("feedback: the loop is ill-posed (I + D1 D2 is singular)".into())
+            })?;
+            for i in 0..p1 {
+                f[(i, j)] = col[i];
+            }
+        }
+        let mm = |x: MatRef<'_, f64>, y: MatRef<'_, f64>| -> Mat<f64> { x * y };
+        let (a1, b1, c1, d1) = (self.a.as_ref(), self.b.as_ref(), self.c.as_ref(), self.d.as_ref());
+        let (a2, b2, c2, d2) = (g2.a.as_ref(), g2.b.as_ref(), g2.c.as_ref(), g2.d.as_ref());
+        // y1 = F C1 x1 - F D1 C2 x2 + F D1 r ; u1 = r - C2 x2 - D2 y1
+        let fc1 = mm(f.as_ref(), c1);
+        let fd1 = mm(f.as_ref(), d1);
+        let fd1c2 = mm(fd1.as_ref(), c2);
+        let u_x1 = -mm(d2, fc1.as_ref());
+        let u_x2 = -(c2.to_owned() - mm(d2, fd1c2.as_ref()));
+        let eye_m = Mat::<f64>::identity(m1, m1);
+        let u_r = eye_m - mm(d2, fd1.as_ref());
+        let n = n1 + n2;
+        let top_l = a1.to_owned() + mm(b1, u_x1.as_ref());
+        let top_r = mm(b1, u_x2.as_ref());
+        let bot_l = mm(b2, fc1.as_ref());
+        let bot_r = a2.to_owned() - mm(b2, fd1c2.as_ref());
+        let a = Mat::from_fn(n, n, |i, j| match (i < n1, j < n1) {
+            (true, true) => top_l[(i, j)],
+            (true, false) => top_r[(i, j - n1)],
+            (false, true) => bot_l[(i - n1, j)],
+            (false, false) => bot_r[(i - n1, j - n1)],
+        });
+        let b_top = mm(b1, u_r.as_ref());
+        let b_bot = mm(b2, fd1.as_ref());
+        let b = Mat::from_fn(n, m1, |i, j| if i < n1 { b_top[(i, j)] } else { b_bot[(i - n1, j)] });
+        let c = Mat::from_fn(p1, n, |i, j| if j < n1 { fc1[(i, j)] } else { -fd1c2[(i, j - n1)] });
+        StateSpace::new(a, b, c, fd1)
+    }
+
+    /// The controllable part by the orthogonal staircase (Varga, 1981): repeated SVDs split off the states
+    /// each block of `B`, then of `A`, reaches; rank decisions at `tol`.
+    fn controllable_part(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, tol: f64) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
+        let n = a.nrows();
+        let (mut a, mut b, mut c) = (a.clone(), b.clone(), c.clone());
+        let mut k0 = 0;
+        let mut prev: Option<(usize, usize)> = None;
+        while k0 < n {
+            let sub = match prev {
+                None => Mat::from_fn(n - k0, b.ncols(), |i, j| b[(k0 + i, j)]),
+                Some((p0, p1)) => Mat::from_fn(n - k0, p1 - p0, |i, j| a[(k0 + i, p0 + j)]),
+            };
+            let (u, s, _) = linalg::svd(sub.as_ref())?;
+            let r = s.iter().filter(|&&x| x > tol).count();
+            if r == 0 {
+                break;
+            }
+            // Q = diag(I_k0, U)
+            let q = Mat::from_fn(n, n, |i, j| {
+                if i < k0 || j < k0 { if i == j { 1.0 } else { 0.0 } } else { u[(i - k0, j - k0)] }
+            });
+            a = q.transpose() * &a * &q;
+            b = q.transpose() * &b;
+            c = &c * &q;
+            prev = Some((k0, k0 + r));
+            k0 += r;
+        }
+        let ar = Mat::from_fn(k0, k0, |i, j| a[(i, j)]);
+        let br = Mat::from_fn(k0, b.ncols(), |i, j| b[(i, j)]);
+        let cr = Mat::from_fn(c.nrows(), k0, |i, j| c[(i, j)]);
+        Ok((ar, br, cr))
+    }
+
+    /// A minimal realization: the controllable, then observable, part (orthogonal staircases; rank
+    /// tolerance `1e-10 max(1, |A|, |B|, |C|)`), with the same transfer matrix.
+    pub fn minreal(&self) -> Result<StateSpace> {
+        let tol = 1e-10 * 1f64.max(norm_max(self.a.as_ref())).max(norm_max(self.b.as_ref())).max(norm_max(self.c.as_ref()));
+        let (a, b, c) = Self::controllable_part(&self.a, &self.b, &self.c, tol)?;
+        let (at, ct, bt) = Self::controllable_part(&a.transpose().to_owned(), &c.transpose().to_owned(), &b.transpose().to_owned(), tol)?;
+        StateSpace::new(at.transpose().to_owned(), bt.transpose().to_owned(), ct.transpose().to_owned(), self.d.clone())
+    }
+
+    /// Poles: eigenvalues of `A`.
+    pub fn poles(&self) -> Result<Vec<C64>> {
+        let mut p = linalg::eigenvalues(self.a.as_ref())?;
+        crate::poly::sort_roots(&mut p);
+        Ok(p)
+    }
+}
+
+/// A SISO system with delays in linear-fractional form: a delay-free `P` with inputs `[u; w]` and outputs
+/// `[y; z]`, closed by `w_i(t) = z_i(t - tau_i)`. `G = P11 + P12 Δ (I - P22 Δ)^-1 P21`, `Δ = diag(e^{-s tau_i})`.
+#[derive(Clone, Debug)]
+pub struct DelaySs {
+    /// The delay-free part: input 0 is `u`, output 0 is `y`; the rest are the delay channels.
+    pub p: StateSpace,
+    /// One delay per channel (s).
+    pub tau: Vec<f64>,
+}
+
+impl DelaySs {
+    /// Realizes `G = N/D` with `N = sum_j n_j e^{-sigma_j s}`, `D = d_0 + sum_k d_k e^{-tau_k s}`:
+    /// `v = u - sum_k (d_k/d_0) e^{-tau_k s} v`, `y = sum_j (n_j/d_0) e^{-sigma_j s} v`. Every delayed term is one
+    /// channel carrying `v`; every ratio must be proper.
+    pub fn from_tf(g: &Tf) -> Result<Self> {
+        let d0 = g.den().terms()[0].1.clone();
+        let mut blocks_h = Vec::new(); // (tau, ss of d_k/d_0)
+        for (tau, dk) in &g.den().terms()[1..] {
+            if dk.degree() > d0.degree() {
+                return Err(Error::Unsupported("advanced-type denominator: no causal realization".into()));
+            }
+            blocks_h.push((*tau, StateSpace::from_polys(dk, &d0)?));
+        }
+        let mut blocks_f = Vec::new(); // (sigma, ss of n_j/d_0)
+        for (sigma, nj) in g.num().terms() {
+            if nj.degree() > d0.degree() {
+                return Err(Error::Unsupported("improper numerator: no state-space realization".into()));
+            }
+            blocks_f.push((*sigma, StateSpace::from_polys(nj, &d0)?));
+        }
+        // Channels: delayed numerator terms first (input w to F_j), then denominator terms (input w' to H_k).
+        let f_delayed: Vec<usize> = (0..blocks_f.len()).filter(|&j| blocks_f[j].0 > 0.0).collect();
+        let nch = f_delayed.len() + blocks_h.len();
+        let mut tau: Vec<f64> = f_delayed.iter().map(|&j| blocks_f[j].0).collect();
+        tau.extend(blocks_h.iter().map(|b| b.0));
+        let ns: usize = blocks_h.iter().map(|b| b.1.nstates()).sum::<usize>() + blocks_f.iter().map(|b| b.1.nstates()).sum::<usize>();
+        let (ni, no) = (1 + nch, 1 + nch);
+        let mut a = Mat::zeros(ns, ns);
+        let mut b = Mat::zeros(ns, ni);
+        let mut c = Mat::zeros(no, ns);
+        let mut d = Mat::zeros(no, ni);
+        // v = u - sum_k (C_Hk x_Hk + D_Hk w'_k): as a row over states and inputs.
+        let mut v_x = vec![0.0; ns];
+        let mut v_in = vec![0.0; ni];
+        v_in[0] = 1.0;
+        let mut off = 0;
+        let mut h_offsets = Vec::new();
+        for (k, (_, h)) in blocks_h.iter().enumerate() {
+            let ch = 1 + f_delayed.len() + k;
+            let n = h.nstates();
+            for i in 0..n {
+                for jj in 0..n {
+                    a[(off + i, off + jj)] = h.a[(i, jj)];
+                }
+                b[(off + i, ch)] = h.b[(i, 0)];
+                v_x[off + i] -= h.c[(0, i)];
+            }
+            v_in[ch] -= h.d[(0, 0)];
+            h_offsets.push(off);
+            off += n;
+        }
+        for (j, (sigma, f)) in blocks_f.iter().enumerate() {
+            let n = f.nstates();
+            let ch = f_delayed.iter().position(|&x| x == j).map(|p| 1 + p);
+            for i in 0..n {
+                for jj in 0..n {
+                    a[(off + i, off + jj)] = f.a[(i, jj)];
+                }
+                match ch {
+                    Some(ch) => b[(off + i, ch)] += f.b[(i, 0)],
+                    None => {
+                        // driven by v
+                        for s in 0..ns {
+                            a[(off + i, s)] += f.b[(i, 0)] * v_x[s];
+                        }
+                        for q in 0..ni {
+                            b[(off + i, q)] += f.b[(i, 0)] * v_in[q];
+                        }
+                    }
+                }
+                c[(0, off + i)] += f.c[(0, i)];
+            }
+            match ch {
+                Some(ch) => d[(0, ch)] += f.d[(0, 0)],
+                None => {
+                    for s in 0..ns {
+                        c[(0, s)] += f.d[(0, 0)] * v_x[s];
+                    }
+                    for q in 0..ni {
+                        d[(0, q)] += f.d[(0, 0)] * v_in[q];
+                    }
+                }
+            }
+            let _ = sigma;
+            off += n;
+        }
+        // Every z channel carries v.
+        for r in 1..no {
+            for s in 0..ns {
+                c[(r, s)] = v_x[s];
+            }
+            for q in 0..ni {
+                d[(r, q)] = v_in[q];
+            }
+        }
+        Ok(DelaySs { p: StateSpace::new(a, b, c, d)?, tau })
+    }
+
+    /// `G(jw)` through the LFT.
+    pub fn eval_jw(&self, w: f64) -> C64 {
+        let pm = self.p.eval_jw(w);
+        let nd = self.tau.len();
+        if nd == 0 {
+            return pm[(0, 0)];
+        }
+        let delta: Vec<C64> = self.tau.iter().map(|t| C64::new(0.0, -w * t).exp()).collect();
+        // (I - P22 Δ) x = P21
+        let m = Mat::from_fn(nd, nd, |i, j| (if i == j { C64::new(1.0, 0.0) } else { C64::new(0.0, 0.0) }) - pm[(1 + i, 1 + j)] * delta[j]);
+        let rhs = Mat::from_fn(nd, 1, |i, _| pm[(1 + i, 0)]);
+        let x = linalg::solve_complex(m.as_ref(), rhs.as_ref());
+        let mut g = pm[(0, 0)];
+        for j in 0..nd {
+            g += pm[(0, 1 + j)] * delta[j] * x[(j, 0)];
+        }
+        g
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::parse;
+
+    #[test]
+    fn tf_ss_tf_round_trip() {
+        for e in ["(2.125*s + 3.15)/(0.25*s^3 + 1.25*s^2 + s)", "(s^2+3)/(s^2+2*s+5)", "4", "1/(s+1)^3"] {
+            let g = parse(e).unwrap();
+            let ss = StateSpace::from_tf(&g).unwrap();
+            let back = ss.to_tf(0, 0).unwrap();
+            for w in [0.01, 0.3, 2.0, 50.0] {
+                let (a, b) = (g.eval_jw(w), back.eval_jw(w));
+                assert!((a - b).norm() <= 1e-10 * a.norm().max(1.0), "{e} at {w}: {a} vs {b}");
+                assert!((ss.eval_jw(w)[(0, 0)] - a).norm() <= 1e-10 * a.norm().max(1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn minreal_removes_uncontrollable_and_unobservable_modes() {
+        // (s+1)/((s+1)(s+2)) realized without cancellation has 2 states; minimal has 1.
+        let ss = StateSpace::from_polys(&Poly::new([1.0, 1.0]), &Poly::new([1.0, 3.0, 2.0])).unwrap();
+        assert_eq!(ss.nstates(), 2);
+        let m = ss.minreal().unwrap();
+        assert_eq!(m.nstates(), 1);
+        assert!((m.poles().unwrap()[0] - C64::new(-2.0, 0.0)).norm() < 1e-10);
+        // parallel of a system with itself: 2n states, n minimal
+        let g = StateSpace::from_tf(&parse("1/(s^2+s+1)").unwrap()).unwrap();
+        let pp = g.parallel(&g).unwrap();
+        assert_eq!(pp.minreal().unwrap().nstates(), 2);
+    }
+
+    #[test]
+    fn feedback_poles_are_closed_loop_roots() {
+        let g = parse("(s+3)/(s^3+2*s^2+s+1)").unwrap();
+        let h = parse("2/(s+4)").unwrap();
+        let ss = StateSpace::from_tf(&g).unwrap().feedback(&StateSpace::from_tf(&h).unwrap()).unwrap();
+        let mut p = ss.poles().unwrap();
+        let cl = g.feedback(&h).unwrap();
+        let mut r = cl.poles().unwrap();
+        crate::poly::sort_roots(&mut p);
+        crate::poly::sort_roots(&mut r);
+        for (a, b) in p.iter().zip(r.iter()) {
+            assert!((a - b).norm() < 1e-9, "{p:?} vs {r:?}");
+        }
+    }
+
+    #[test]
+    fn lft_form_reproduces_the_delay_response() {
+        for e in [
+            "feedback(2*exp(-0.1*s)/(0.1*s+1))",
+            "exp(-0.1*s)/(0.1*s+1)",
+            "feedback((0.8*s+0.8)/s * exp(-0.3*s)/(s+1))",
+            "(exp(-s) + 0.5*exp(-2*s))/(s+1)",
+            "feedback((s+2)/(s+1)*0.5*exp(-0.2*s), 1/(0.1*s+1))",
+        ] {
+            let g = parse(e).unwrap();
+            let lft = DelaySs::from_tf(&g).unwrap();
+            // (w = 0 is avoided: a block of the realization may hold an integrator that only the loop cancels.)
+            for w in [1e-3, 0.2, 1.7, 9.0, 120.0] {
+                let (a, b) = (g.eval_jw(w), lft.eval_jw(w));
+                assert!((a - b).norm() <= 1e-10 * a.norm().max(1.0), "{e} at {w}: {a} vs {b}");
+            }
+        }
+    }
+}
