@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::linalg::C64;
-use crate::poly::{fmt_num, write_poly, Poly};
+use crate::poly::{Poly, fmt_num, write_poly};
 use core::fmt;
 
 /// Two delays closer than this (relative, with an absolute floor of 1e-12 s) are the same delay, so that
@@ -136,7 +136,11 @@ impl QuasiPoly {
         let mut acc = C64::new(0.0, 0.0);
         for (tau, p) in &self.terms {
             let v = p.eval_c(s);
-            acc += if *tau == 0.0 { v } else { v * (-s * *tau).exp() };
+            acc += if *tau == 0.0 {
+                v
+            } else {
+                v * (-s * *tau).exp()
+            };
         }
         acc
     }
@@ -178,7 +182,9 @@ impl QuasiPoly {
 
     /// All coefficients finite.
     pub fn is_finite(&self) -> bool {
-        self.terms.iter().all(|(t, p)| t.is_finite() && p.is_finite())
+        self.terms
+            .iter()
+            .all(|(t, p)| t.is_finite() && p.is_finite())
     }
 
     /// Classification as a characteristic equation (see [`DelayClass`]).
@@ -206,7 +212,9 @@ impl QuasiPoly {
     /// spectral radius on the imaginary axis is `sum_k |c_k|`; for a single delay it is exactly `|c_1|`
     /// (Hale & Verduyn Lunel, *Introduction to Functional Differential Equations*, 1993, §9.1).
     pub fn neutral_coefficients(&self) -> Vec<(f64, f64)> {
-        let Some((t0, p0)) = self.terms.first() else { return Vec::new() };
+        let Some((t0, p0)) = self.terms.first() else {
+            return Vec::new();
+        };
         if *t0 != 0.0 {
             return Vec::new();
         }
@@ -294,7 +302,10 @@ mod tests {
 
     #[test]
     fn algebra_and_evaluation() {
-        let a = QuasiPoly::from_terms(vec![(0.0, Poly::new([1.0, 1.0])), (0.1, Poly::constant(2.0))]);
+        let a = QuasiPoly::from_terms(vec![
+            (0.0, Poly::new([1.0, 1.0])),
+            (0.1, Poly::constant(2.0)),
+        ]);
         let b = QuasiPoly::delayed(Poly::constant(1.0), 0.2);
         let ab = &a * &b;
         assert_eq!(ab.delays(), vec![0.2, 0.30000000000000004]);
@@ -313,11 +324,20 @@ mod tests {
 
     #[test]
     fn classification() {
-        let r = QuasiPoly::from_terms(vec![(0.0, Poly::new([1.0, 1.0])), (1.0, Poly::constant(2.0))]);
+        let r = QuasiPoly::from_terms(vec![
+            (0.0, Poly::new([1.0, 1.0])),
+            (1.0, Poly::constant(2.0)),
+        ]);
         assert_eq!(r.classify(), DelayClass::Retarded);
-        let n = QuasiPoly::from_terms(vec![(0.0, Poly::new([1.0, 1.0])), (1.0, Poly::new([0.5, 2.0]))]);
+        let n = QuasiPoly::from_terms(vec![
+            (0.0, Poly::new([1.0, 1.0])),
+            (1.0, Poly::new([0.5, 2.0])),
+        ]);
         assert_eq!(n.classify(), DelayClass::Neutral);
         assert_eq!(n.neutral_coefficients(), vec![(1.0, 0.5)]);
-        assert_eq!(QuasiPoly::from_poly(Poly::new([1.0, 2.0])).classify(), DelayClass::Rational);
+        assert_eq!(
+            QuasiPoly::from_poly(Poly::new([1.0, 2.0])).classify(),
+            DelayClass::Rational
+        );
     }
 }

@@ -78,14 +78,19 @@ pub fn parse(input: &str) -> Result<Tf> {
 pub fn parse_poly(input: &str) -> Result<Poly> {
     let t = input.trim();
     if t.is_empty() {
-        return Err(Error::Parse { message: "empty polynomial".into(), column: 1, input: input.into() });
+        return Err(Error::Parse {
+            message: "empty polynomial".into(),
+            column: 1,
+            input: input.into(),
+        });
     }
     let looks_like_list = !t.contains(|c: char| c.is_ascii_alphabetic() && c != 'e' && c != 'E')
         && !t.contains(['*', '/', '^', '(', ')'])
         && (t.contains([' ', ',', '[', ']', '\t']) || t.parse::<f64>().is_ok());
     if looks_like_list {
-        let inner = t.trim_start_matches('[').trim_end_matches(']');
-        if inner.contains(['[', ']']) {
+        let inner = t.strip_prefix('[').unwrap_or(t);
+        let inner = inner.strip_suffix(']').unwrap_or(inner);
+        if inner.contains(['[', ']']) || t.starts_with('[') != t.ends_with(']') {
             return Err(Error::Parse {
                 message: "unbalanced brackets in coefficient list".into(),
                 column: input.find(['[', ']']).map(|i| i + 1).unwrap_or(1),
@@ -113,11 +118,17 @@ pub fn parse_poly(input: &str) -> Result<Poly> {
             col += piece.len() + 1;
         }
         if c.is_empty() {
-            return Err(Error::Parse { message: "empty coefficient list".into(), column: 1, input: input.into() });
+            return Err(Error::Parse {
+                message: "empty coefficient list".into(),
+                column: 1,
+                input: input.into(),
+            });
         }
         let p = Poly::new(c);
         if p.is_zero() {
-            return Err(Error::InvalidInput("the polynomial is identically zero".into()));
+            return Err(Error::InvalidInput(
+                "the polynomial is identically zero".into(),
+            ));
         }
         return Ok(p);
     }
@@ -125,7 +136,9 @@ pub fn parse_poly(input: &str) -> Result<Poly> {
     match (g.num().as_poly(), g.den().as_poly()) {
         (Some(n), Some(d)) if d.degree() == 0 => {
             if n.is_zero() {
-                return Err(Error::InvalidInput("the polynomial is identically zero".into()));
+                return Err(Error::InvalidInput(
+                    "the polynomial is identically zero".into(),
+                ));
             }
             Ok(n.scale(1.0 / d.leading()))
         }
@@ -137,12 +150,21 @@ pub fn parse_poly(input: &str) -> Result<Poly> {
 
 impl<'a> Parser<'a> {
     fn new(input: &'a str) -> Result<Self> {
-        let err = |message: String, column: usize| Error::Parse { message, column, input: input.into() };
+        let err = |message: String, column: usize| Error::Parse {
+            message,
+            column,
+            input: input.into(),
+        };
         if input.chars().count() > MAX_LEN {
-            return Err(Error::InvalidInput(format!("expression longer than {MAX_LEN} characters")));
+            return Err(Error::InvalidInput(format!(
+                "expression longer than {MAX_LEN} characters"
+            )));
         }
         if input.trim().is_empty() {
-            return Err(err("empty expression: expected a model such as exp(-0.1*s)/(0.1*s+1)".into(), 1));
+            return Err(err(
+                "empty expression: expected a model such as exp(-0.1*s)/(0.1*s+1)".into(),
+                1,
+            ));
         }
         let chars: Vec<char> = input.chars().collect();
         let mut toks = Vec::new();
@@ -189,7 +211,9 @@ impl<'a> Parser<'a> {
                     }
                 }
                 let text: String = chars[start..i].iter().collect();
-                let v: f64 = text.parse().map_err(|_| err(format!("malformed number '{text}'"), col))?;
+                let v: f64 = text
+                    .parse()
+                    .map_err(|_| err(format!("malformed number '{text}'"), col))?;
                 if !v.is_finite() {
                     return Err(err(format!("number '{text}' is not finite"), col));
                 }
@@ -208,7 +232,12 @@ impl<'a> Parser<'a> {
             return Err(err(format!("unexpected character '{c}'"), col));
         }
         toks.push((Tok::End, chars.len() + 1));
-        Ok(Parser { input, toks, pos: 0, depth: 0 })
+        Ok(Parser {
+            input,
+            toks,
+            pos: 0,
+            depth: 0,
+        })
     }
 
     fn peek(&self) -> &Tok {
@@ -228,13 +257,19 @@ impl<'a> Parser<'a> {
     }
 
     fn perr(&self, message: String, column: usize) -> Error {
-        Error::Parse { message, column, input: self.input.into() }
+        Error::Parse {
+            message,
+            column,
+            input: self.input.into(),
+        }
     }
 
     /// Attaches the column to an error raised while evaluating (e.g. a division by zero).
     fn at(&self, e: Error, column: usize) -> Error {
         match e {
-            Error::InvalidInput(m) | Error::Unsupported(m) | Error::Numerical(m) => self.perr(m, column),
+            Error::InvalidInput(m) | Error::Unsupported(m) | Error::Numerical(m) => {
+                self.perr(m, column)
+            }
             other => other,
         }
     }
@@ -244,7 +279,14 @@ impl<'a> Parser<'a> {
             self.bump();
             Ok(())
         } else {
-            Err(self.perr(format!("expected {} but found {}", describe(&t), describe(self.peek())), self.col()))
+            Err(self.perr(
+                format!(
+                    "expected {} but found {}",
+                    describe(&t),
+                    describe(self.peek())
+                ),
+                self.col(),
+            ))
         }
     }
 
@@ -252,14 +294,23 @@ impl<'a> Parser<'a> {
         match self.peek() {
             Tok::End => Ok(()),
             Tok::RParen => Err(self.perr("unmatched ')'".into(), self.col())),
-            t => Err(self.perr(format!("expected an operator or end of input but found {}", describe(t)), self.col())),
+            t => Err(self.perr(
+                format!(
+                    "expected an operator or end of input but found {}",
+                    describe(t)
+                ),
+                self.col(),
+            )),
         }
     }
 
     fn enter(&mut self) -> Result<()> {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
-            return Err(self.perr(format!("expression nested deeper than {MAX_DEPTH} levels"), self.col()));
+            return Err(self.perr(
+                format!("expression nested deeper than {MAX_DEPTH} levels"),
+                self.col(),
+            ));
         }
         Ok(())
     }
@@ -273,7 +324,12 @@ impl<'a> Parser<'a> {
                 _ => break,
             };
             let rhs = self.term()?;
-            acc = if op == Tok::Plus { acc.add(&rhs) } else { acc.sub(&rhs) }.map_err(|e| self.at(e, col))?;
+            acc = if op == Tok::Plus {
+                acc.add(&rhs)
+            } else {
+                acc.sub(&rhs)
+            }
+            .map_err(|e| self.at(e, col))?;
         }
         self.depth -= 1;
         Ok(acc)
@@ -286,7 +342,12 @@ impl<'a> Parser<'a> {
                 Tok::Star | Tok::Slash => {
                     let (op, col) = self.bump();
                     let rhs = self.unary()?;
-                    acc = if op == Tok::Star { acc.mul(&rhs) } else { acc.div(&rhs) }.map_err(|e| self.at(e, col))?;
+                    acc = if op == Tok::Star {
+                        acc.mul(&rhs)
+                    } else {
+                        acc.div(&rhs)
+                    }
+                    .map_err(|e| self.at(e, col))?;
                 }
                 Tok::Ident(_) | Tok::LParen => {
                     let col = self.col();
@@ -350,16 +411,32 @@ impl<'a> Parser<'a> {
         let k = match self.bump().0 {
             Tok::Num(x) if x.fract() == 0.0 && x.abs() <= MAX_EXPONENT as f64 => sign * x as i64,
             Tok::Num(x) if x.fract() == 0.0 => {
-                return Err(self.perr(format!("exponent {x} is too large (at most {MAX_EXPONENT})"), col));
+                return Err(self.perr(
+                    format!("exponent {x} is too large (at most {MAX_EXPONENT})"),
+                    col,
+                ));
             }
-            Tok::Num(x) => return Err(self.perr(format!("exponent must be an integer, found {x}"), col)),
-            t => return Err(self.perr(format!("expected an integer exponent after '^' but found {}", describe(&t)), col)),
+            Tok::Num(x) => {
+                return Err(self.perr(format!("exponent must be an integer, found {x}"), col));
+            }
+            t => {
+                return Err(self.perr(
+                    format!(
+                        "expected an integer exponent after '^' but found {}",
+                        describe(&t)
+                    ),
+                    col,
+                ));
+            }
         };
         if paren {
             self.expect(Tok::RParen)?;
         }
         if *self.peek() == Tok::Caret {
-            return Err(self.perr("chained '^' is ambiguous: use parentheses".into(), self.col()));
+            return Err(self.perr(
+                "chained '^' is ambiguous: use parentheses".into(),
+                self.col(),
+            ));
         }
         base.powi(k as i32).map_err(|e| self.at(e, caret_col))
     }
@@ -399,16 +476,25 @@ impl<'a> Parser<'a> {
                     .map_err(|e| self.at(e, col))
                 }
                 "z" => Err(self.perr(
-                    "discrete-time models (z) are not supported yet: write a continuous model in s".into(),
+                    "discrete-time models (z) are not supported yet: write a continuous model in s"
+                        .into(),
                     col,
                 )),
                 _ => Err(self.perr(
-                    format!("unknown name '{name}' (the variable is s; functions are exp and feedback)"),
+                    format!(
+                        "unknown name '{name}' (the variable is s; functions are exp and feedback)"
+                    ),
                     col,
                 )),
             },
             Tok::End => Err(self.perr("expected an expression but the input ended".into(), col)),
-            t => Err(self.perr(format!("expected a number, s, '(' or a function but found {}", describe(&t)), col)),
+            t => Err(self.perr(
+                format!(
+                    "expected a number, s, '(' or a function but found {}",
+                    describe(&t)
+                ),
+                col,
+            )),
         }
     }
 }
@@ -453,7 +539,10 @@ mod tests {
     #[test]
     fn convention_examples() {
         let cases = [
-            ("0.4*exp(-0.008*s)", 0.4 * (C64::new(0.0, -0.008 * 3.0)).exp()),
+            (
+                "0.4*exp(-0.008*s)",
+                0.4 * (C64::new(0.0, -0.008 * 3.0)).exp(),
+            ),
             (
                 "exp(-0.1*s)/(0.1*s+1)",
                 (C64::new(0.0, -0.3)).exp() / C64::new(1.0, 0.3),
@@ -497,28 +586,65 @@ mod tests {
         let e = parse("exp(0.1*s)").unwrap_err().to_string();
         assert!(e.contains("prediction"), "{e}");
         let e = parse("1/(s-s)").unwrap_err().to_string();
-        assert!(e.contains("division by zero") && e.contains("column 2"), "{e}");
-        assert!(parse("1/0").unwrap_err().to_string().contains("division by zero"));
+        assert!(
+            e.contains("division by zero") && e.contains("column 2"),
+            "{e}"
+        );
+        assert!(
+            parse("1/0")
+                .unwrap_err()
+                .to_string()
+                .contains("division by zero")
+        );
         assert!(parse("").unwrap_err().to_string().contains("empty"));
-        assert!(parse("1e999").unwrap_err().to_string().contains("not finite"));
+        assert!(
+            parse("1e999")
+                .unwrap_err()
+                .to_string()
+                .contains("not finite")
+        );
         assert!(parse("exp(-s^2)").unwrap_err().to_string().contains("-T*s"));
         assert!(parse("exp(-s*(s+1))").is_err());
         assert!(parse("s^0.5").unwrap_err().to_string().contains("integer"));
-        assert!(parse("x+1").unwrap_err().to_string().contains("unknown name 'x'"));
+        assert!(
+            parse("x+1")
+                .unwrap_err()
+                .to_string()
+                .contains("unknown name 'x'")
+        );
         assert!(parse("(s+1").is_err());
         assert!(parse("s+1)").unwrap_err().to_string().contains("unmatched"));
         assert!(parse("s^2^2").is_err());
         assert!(parse(&"(".repeat(10_000)).is_err());
-        assert!(parse("(s+1)^100*(s+1)^100*(s+1)^100*(s+1)^100*(s+1)^100").unwrap_err().to_string().contains("degree"));
+        assert!(
+            parse("(s+1)^100*(s+1)^100*(s+1)^100*(s+1)^100*(s+1)^100")
+                .unwrap_err()
+                .to_string()
+                .contains("degree")
+        );
     }
 
     #[test]
     fn polynomial_lists() {
-        for t in ["0.25 1.25 1 0", "0.25,1.25,1,0", "[0.25 1.25 1 0]", "0.25*s^3 + 1.25*s^2 + s"] {
-            assert_eq!(parse_poly(t).unwrap().coeffs(), &[0.25, 1.25, 1.0, 0.0], "{t}");
+        for t in [
+            "0.25 1.25 1 0",
+            "0.25,1.25,1,0",
+            "[0.25 1.25 1 0]",
+            "0.25*s^3 + 1.25*s^2 + s",
+        ] {
+            assert_eq!(
+                parse_poly(t).unwrap().coeffs(),
+                &[0.25, 1.25, 1.0, 0.0],
+                "{t}"
+            );
         }
         assert_eq!(parse_poly("1 -2 3").unwrap().coeffs(), &[1.0, -2.0, 3.0]);
         assert!(parse_poly("1 x 3").is_err());
+        assert!(
+            parse_poly("[1 2").is_err()
+                && parse_poly("1 2]").is_err()
+                && parse_poly("[[1 2]]").is_err()
+        );
         assert!(parse_poly("1/(s+1)").is_err());
         assert!(parse_poly("0 0").is_err());
         assert!(parse_poly("").is_err());

@@ -24,7 +24,11 @@ pub fn feature_frequencies(g: &Tf) -> Vec<f64> {
     let mut f = Vec::new();
     let mut push_roots = |p: &Poly| {
         if let Ok(r) = p.roots() {
-            f.extend(r.iter().map(|z| z.norm()).filter(|m| *m > 0.0 && m.is_finite()));
+            f.extend(
+                r.iter()
+                    .map(|z| z.norm())
+                    .filter(|m| *m > 0.0 && m.is_finite()),
+            );
         }
     };
     if let Some((n, _)) = g.num().as_single() {
@@ -64,7 +68,9 @@ pub fn logspace(w_min: f64, w_max: f64, n: usize) -> Vec<f64> {
         return vec![w_min];
     }
     let (a, b) = (w_min.log10(), w_max.log10());
-    (0..n).map(|i| 10f64.powf(a + (b - a) * i as f64 / (n - 1) as f64)).collect()
+    (0..n)
+        .map(|i| 10f64.powf(a + (b - a) * i as f64 / (n - 1) as f64))
+        .collect()
 }
 
 /// The default frequency range: two decades below the lowest and above the highest feature frequency
@@ -76,7 +82,10 @@ pub fn default_range(g: &Tf) -> (f64, f64) {
     }
     let lo = f.iter().cloned().fold(f64::INFINITY, f64::min);
     let hi = f.iter().cloned().fold(0.0, f64::max);
-    (10f64.powf(lo.log10().floor() - 2.0), 10f64.powf(hi.log10().ceil() + 2.0).max(10.0 * lo))
+    (
+        10f64.powf(lo.log10().floor() - 2.0),
+        10f64.powf(hi.log10().ceil() + 2.0).max(10.0 * lo),
+    )
 }
 
 /// Most points an automatic grid may have.
@@ -133,7 +142,9 @@ pub fn grid_between(g: &Tf, lo: f64, hi: f64) -> Vec<f64> {
         // Keep the ends and thin uniformly in index.
         let step = w.len() as f64 / MAX_AUTO_POINTS as f64;
         let last = *w.last().unwrap_or(&hi);
-        w = (0..MAX_AUTO_POINTS - 1).map(|i| w[(i as f64 * step) as usize]).collect();
+        w = (0..MAX_AUTO_POINTS - 1)
+            .map(|i| w[(i as f64 * step) as usize])
+            .collect();
         w.push(last);
     }
     w
@@ -155,11 +166,18 @@ pub struct Factored {
 impl Factored {
     /// Factors a model that is rational apart from one input/output delay (`None` otherwise).
     pub fn new(g: &Tf) -> Result<Option<Factored>> {
-        let Some((n, d, t)) = g.as_rational_delay() else { return Ok(None) };
+        let Some((n, d, t)) = g.as_rational_delay() else {
+            return Ok(None);
+        };
         if n.is_zero() {
             return Ok(None);
         }
-        Ok(Some(Factored { k: n.leading() / d.leading(), zeros: n.roots()?, poles: d.roots()?, delay: t }))
+        Ok(Some(Factored {
+            k: n.leading() / d.leading(),
+            zeros: n.roots()?,
+            poles: d.roots()?,
+            delay: t,
+        }))
     }
 
     /// The continuous (unwrapped) phase of `G(jw)` in radians, `w >= 0`: the sum of the factors' arguments,
@@ -170,7 +188,11 @@ impl Factored {
         let arg = |z: &C64| {
             let y = w - z.im;
             let x = -z.re;
-            if x == 0.0 && y == 0.0 { PI / 2.0 } else { y.atan2(x) }
+            if x == 0.0 && y == 0.0 {
+                PI / 2.0
+            } else {
+                y.atan2(x)
+            }
         };
         let mut ph = if self.k < 0.0 { -PI } else { 0.0 };
         for z in &self.zeros {
@@ -190,7 +212,13 @@ impl Factored {
             if a == 0.0 {
                 continue;
             }
-            let d = if z.im < l { l - z.im } else if z.im > r { z.im - r } else { 0.0 };
+            let d = if z.im < l {
+                l - z.im
+            } else if z.im > r {
+                z.im - r
+            } else {
+                0.0
+            };
             m += a / (a * a + d * d);
         }
         m
@@ -224,7 +252,12 @@ pub fn bode(g: &Tf, w: &[f64]) -> Result<Bode> {
         Some(f) => w.iter().map(|&w| f.phase(w).to_degrees()).collect(),
         None => unwrap_phase(&h).into_iter().map(f64::to_degrees).collect(),
     };
-    Ok(Bode { w_rad_s: w.to_vec(), mag, mag_db, phase_deg: phase })
+    Ok(Bode {
+        w_rad_s: w.to_vec(),
+        mag,
+        mag_db,
+        phase_deg: phase,
+    })
 }
 
 /// Phase of a sampled response, unwrapped by principal increments (radians).
@@ -258,7 +291,11 @@ pub struct Nyquist {
 /// Nyquist data on the given frequencies.
 pub fn nyquist(g: &Tf, w: &[f64]) -> Nyquist {
     let h = freqresp(g, w);
-    Nyquist { w_rad_s: w.to_vec(), re: h.iter().map(|z| z.re).collect(), im: h.iter().map(|z| z.im).collect() }
+    Nyquist {
+        w_rad_s: w.to_vec(),
+        re: h.iter().map(|z| z.re).collect(),
+        im: h.iter().map(|z| z.im).collect(),
+    }
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -278,7 +315,11 @@ fn accumulate_arg(
     let scale = w_end.max(1e-300);
     let rho_of = |b: f64| 1e-7 * b.max(1e-3 * scale).max(1e-12);
     let mut axis_start = 0.0;
-    let mut bs: Vec<f64> = indent.iter().cloned().filter(|b| *b >= 0.0 && *b < w_end).collect();
+    let mut bs: Vec<f64> = indent
+        .iter()
+        .cloned()
+        .filter(|b| *b >= 0.0 && *b < w_end)
+        .collect();
     bs.sort_by(f64::total_cmp);
     bs.dedup();
     // Axis pieces are parametrised by w itself (t in [w0, w1]); arcs by angle.
@@ -300,24 +341,37 @@ fn accumulate_arg(
     for (is_arc, b, t0, t1) in pieces {
         let rho = rho_of(b);
         let at = |t: f64| -> C64 {
-            if is_arc { C64::new(0.0, b) + rho * C64::new(t.cos(), t.sin()) } else { C64::new(0.0, t) }
+            if is_arc {
+                C64::new(0.0, b) + rho * C64::new(t.cos(), t.sin())
+            } else {
+                C64::new(0.0, t)
+            }
         };
         let mut t = t0;
         let mut ft = f(at(t));
         if !(ft.norm() > 0.0) || !ft.re.is_finite() {
-            return Err(Error::Numerical(format!("the function vanishes or is singular at s = {}", at(t))));
+            return Err(Error::Numerical(format!(
+                "the function vanishes or is singular at s = {}",
+                at(t)
+            )));
         }
         last = ft;
         let span = t1 - t0;
         if span <= 0.0 {
             continue;
         }
-        let mut h = if is_arc { span / 32.0 } else { max_step(t).min(span / 8.0).max(span * 1e-9) };
+        let mut h = if is_arc {
+            span / 32.0
+        } else {
+            max_step(t).min(span / 8.0).max(span * 1e-9)
+        };
         let mut guard = 0usize;
         while t < t1 {
             guard += 1;
             if guard > 2_000_000 {
-                return Err(Error::Numerical("argument integration did not finish".into()));
+                return Err(Error::Numerical(
+                    "argument integration did not finish".into(),
+                ));
             }
             let cap = if is_arc { span / 16.0 } else { max_step(t) };
             h = h.min(cap).min(t1 - t);
@@ -359,7 +413,9 @@ fn rhp_excess(
     let x = (f_end.arg() - delta) / PI;
     let k = x.round();
     if (x - k).abs() > 0.05 {
-        return Err(Error::Numerical(format!("winding number {x:.3} is not an integer")));
+        return Err(Error::Numerical(format!(
+            "winding number {x:.3} is not an integer"
+        )));
     }
     Ok(k as i64)
 }
@@ -384,7 +440,9 @@ fn radius_for_bound(m_terms: &[&Poly], d0: &Poly, delta: f64, r0: f64) -> Result
         }
         r *= 2.0;
     }
-    Err(Error::Numerical("could not bound the response at high frequency".into()))
+    Err(Error::Numerical(
+        "could not bound the response at high frequency".into(),
+    ))
 }
 
 /// Step cap for the argument integration: resolve rotation of the delays and of roots near the axis.
@@ -451,7 +509,11 @@ pub fn nyquist_stability(l: &Tf) -> Result<NyquistStability> {
             let r = d.roots()?;
             let tol = |z: &C64| 1e-9 * z.norm().max(1.0);
             let p = r.iter().filter(|z| z.re > tol(z)).count() as i64;
-            let mut ax: Vec<f64> = r.iter().filter(|z| z.re.abs() <= tol(z) && z.im >= 0.0).map(|z| z.im).collect();
+            let mut ax: Vec<f64> = r
+                .iter()
+                .filter(|z| z.re.abs() <= tol(z) && z.im >= 0.0)
+                .map(|z| z.im)
+                .collect();
             ax.sort_by(f64::total_cmp);
             ax.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * a.abs().max(1.0));
             (p, ax, r)
@@ -465,7 +527,10 @@ pub fn nyquist_stability(l: &Tf) -> Result<NyquistStability> {
     let neutral_radius = if delayed {
         // Closed-loop difference operator: D0 lead + sum of principal-degree delayed terms of D + N.
         let cl = l.den() + l.num();
-        cl.neutral_coefficients().iter().map(|c| c.1.abs()).sum::<f64>()
+        cl.neutral_coefficients()
+            .iter()
+            .map(|c| c.1.abs())
+            .sum::<f64>()
     } else {
         0.0
     };
@@ -476,7 +541,11 @@ pub fn nyquist_stability(l: &Tf) -> Result<NyquistStability> {
         ));
     }
     // Nyquist winding of F = 1 + L.
-    let c_inf = if delayed { C64::new(1.0, 0.0) } else { C64::new(1.0 + lead_ratio.iter().map(|x| x.1).sum::<f64>(), 0.0) };
+    let c_inf = if delayed {
+        C64::new(1.0, 0.0)
+    } else {
+        C64::new(1.0 + lead_ratio.iter().map(|x| x.1).sum::<f64>(), 0.0)
+    };
     if !delayed && c_inf.norm() < 1e-12 {
         return Err(Error::Unsupported(
             "1 + L(inf) = 0: the closed loop is improper (L -> -1 at high frequency)".into(),
@@ -500,7 +569,11 @@ pub fn nyquist_stability(l: &Tf) -> Result<NyquistStability> {
     let mut m_terms: Vec<Poly> = Vec::new();
     for (_, p) in l.num().terms() {
         // subtract the principal-degree part: p - lead(p)/lead(d0) d0
-        let q = if p.degree() == n0 { p - &d0.scale(p.leading() / d0.leading()) } else { p.clone() };
+        let q = if p.degree() == n0 {
+            p - &d0.scale(p.leading() / d0.leading())
+        } else {
+            p.clone()
+        };
         m_terms.push(q);
     }
     let feats = feature_frequencies(l);
@@ -548,13 +621,17 @@ pub fn rhp_zeros_quasi(q: &QuasiPoly) -> Result<i64> {
         return Err(Error::InvalidInput("the zero quasi-polynomial".into()));
     };
     if *t0 != 0.0 {
-        return Err(Error::InvalidInput("quasi-polynomial without an undelayed term (advanced type)".into()));
+        return Err(Error::InvalidInput(
+            "quasi-polynomial without an undelayed term (advanced type)".into(),
+        ));
     }
     let n = p0.degree();
     let lead = p0.leading();
     let neutral: f64 = q.neutral_coefficients().iter().map(|c| c.1.abs()).sum();
     if q.terms()[1..].iter().any(|(_, p)| p.degree() > n) {
-        return Err(Error::Unsupported("advanced-type quasi-polynomial: infinitely many right-half-plane roots".into()));
+        return Err(Error::Unsupported(
+            "advanced-type quasi-polynomial: infinitely many right-half-plane roots".into(),
+        ));
     }
     if neutral >= 1.0 {
         return Err(Error::Unsupported(format!(
@@ -566,7 +643,11 @@ pub fn rhp_zeros_quasi(q: &QuasiPoly) -> Result<i64> {
     let sp1n = Poly::new([1.0, 1.0]).pow(n as u32).scale(lead);
     let mut m_terms = Vec::new();
     for (_, p) in q.terms() {
-        let m = if p.degree() == n { p - &sp1n.scale(p.leading() / lead) } else { p.clone() };
+        let m = if p.degree() == n {
+            p - &sp1n.scale(p.leading() / lead)
+        } else {
+            p.clone()
+        };
         m_terms.push(m);
     }
     let refs: Vec<&Poly> = m_terms.iter().collect();
@@ -685,13 +766,17 @@ pub fn margins(l: &Tf) -> Result<Margins> {
         )));
     }
     if l.num().is_zero() {
-        return Err(Error::Unsupported("the loop gain is zero: no margins".into()));
+        return Err(Error::Unsupported(
+            "the loop gain is zero: no margins".into(),
+        ));
     }
     let nyq = nyquist_stability(l)?;
     let mut warnings = Vec::new();
     let (gain_w, phase_w, bound, method) = match Factored::new(l)? {
         Some(fac) => {
-            let (n, d, _) = l.as_rational_delay().ok_or_else(|| Error::Numerical("factoring".into()))?;
+            let (n, d, _) = l
+                .as_rational_delay()
+                .ok_or_else(|| Error::Numerical("factoring".into()))?;
             let gw = gain_crossovers_exact(n, d, &mut warnings)?;
             let (pw, bound) = phase_crossovers_exact(l, &fac, &gw)?;
             (gw, pw, bound, "exact")
@@ -715,25 +800,48 @@ pub fn margins(l: &Tf) -> Result<Margins> {
                 pm += 360.0;
             }
             let pm_pos = if pm < 0.0 { pm + 360.0 } else { pm };
-            let dm = if w > 0.0 { pm_pos.to_radians() / w } else { f64::INFINITY };
-            GainCrossing { w_rad_s: w, phase_margin_deg: pm, delay_margin_s: dm }
+            let dm = if w > 0.0 {
+                pm_pos.to_radians() / w
+            } else {
+                f64::INFINITY
+            };
+            GainCrossing {
+                w_rad_s: w,
+                phase_margin_deg: pm,
+                delay_margin_s: dm,
+            }
         })
         .collect();
     let phase: Vec<PhaseCrossing> = phase_w
         .iter()
-        .map(|&w| PhaseCrossing { w_rad_s: w, gain_margin: 1.0 / l.eval_jw(w).norm() })
+        .map(|&w| PhaseCrossing {
+            w_rad_s: w,
+            gain_margin: 1.0 / l.eval_jw(w).norm(),
+        })
         .collect();
     let head_gm = phase
         .iter()
         .filter(|p| p.gain_margin.is_finite())
-        .min_by(|a, b| a.gain_margin.ln().abs().total_cmp(&b.gain_margin.ln().abs()));
-    let head_pm = gain.iter().min_by(|a, b| a.phase_margin_deg.abs().total_cmp(&b.phase_margin_deg.abs()));
+        .min_by(|a, b| {
+            a.gain_margin
+                .ln()
+                .abs()
+                .total_cmp(&b.gain_margin.ln().abs())
+        });
+    let head_pm = gain.iter().min_by(|a, b| {
+        a.phase_margin_deg
+            .abs()
+            .total_cmp(&b.phase_margin_deg.abs())
+    });
     let dm = if gain.is_empty() {
         None
     } else if !nyq.stable {
         Some(0.0)
     } else {
-        gain.iter().map(|g| g.delay_margin_s).filter(|d| d.is_finite()).reduce(f64::min)
+        gain.iter()
+            .map(|g| g.delay_margin_s)
+            .filter(|d| d.is_finite())
+            .reduce(f64::min)
     };
     let max_beyond = bound.map(|b| {
         let mut m: f64 = 0.0;
@@ -788,7 +896,9 @@ fn gain_crossovers_exact(n: &Poly, d: &Poly, warnings: &mut Vec<String>) -> Resu
     let h = &en - &ed;
     let scale = en.norm_inf().max(ed.norm_inf());
     if h.norm_inf() <= 1e-13 * scale {
-        warnings.push("|L(jw)| = 1 at every frequency (an all-pass loop): no isolated gain crossover".into());
+        warnings.push(
+            "|L(jw)| = 1 at every frequency (an all-pass loop): no isolated gain crossover".into(),
+        );
         return Ok(Vec::new());
     }
     let h = h.trim_relative(1e-14);
@@ -828,7 +938,11 @@ fn gain_crossovers_exact(n: &Poly, d: &Poly, warnings: &mut Vec<String>) -> Resu
     Ok(out)
 }
 
-fn phase_crossovers_exact(l: &Tf, fac: &Factored, gain_w: &[f64]) -> Result<(Vec<f64>, Option<f64>)> {
+fn phase_crossovers_exact(
+    l: &Tf,
+    fac: &Factored,
+    gain_w: &[f64],
+) -> Result<(Vec<f64>, Option<f64>)> {
     let mut out = Vec::new();
     // w = 0: a finite negative DC gain sits on the negative real axis.
     if let Some(k0) = l.dc_gain() {
@@ -836,13 +950,29 @@ fn phase_crossovers_exact(l: &Tf, fac: &Factored, gain_w: &[f64]) -> Result<(Vec
             out.push(0.0);
         }
     }
-    let feats: Vec<f64> = fac.zeros.iter().chain(fac.poles.iter()).map(|z| z.norm()).filter(|m| *m > 0.0).collect();
-    let fmax = feats.iter().cloned().fold(0.0, f64::max).max(gain_w.iter().cloned().fold(0.0, f64::max));
-    let fmin = feats.iter().cloned().fold(f64::INFINITY, f64::min).min(gain_w.iter().cloned().fold(f64::INFINITY, f64::min));
+    let feats: Vec<f64> = fac
+        .zeros
+        .iter()
+        .chain(fac.poles.iter())
+        .map(|z| z.norm())
+        .filter(|m| *m > 0.0)
+        .collect();
+    let fmax = feats
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max)
+        .max(gain_w.iter().cloned().fold(0.0, f64::max));
+    let fmin = feats
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min)
+        .min(gain_w.iter().cloned().fold(f64::INFINITY, f64::min));
     let t = fac.delay;
     if t == 0.0 {
         // Rational loop: Im L(jw) = 0 <=> the odd part of N(s)D(-s) vanishes: a polynomial in x = w^2.
-        let (n, d, _) = l.as_rational_delay().ok_or_else(|| Error::Numerical("rational".into()))?;
+        let (n, d, _) = l
+            .as_rational_delay()
+            .ok_or_else(|| Error::Numerical("rational".into()))?;
         let p = n * &d.mirror();
         let deg = p.degree();
         // odd part: sum over odd k of p_k s^k = s * O(s^2); at s = jw: j w O(-w^2).
@@ -864,7 +994,11 @@ fn phase_crossovers_exact(l: &Tf, fac: &Factored, gain_w: &[f64]) -> Result<(Vec
                             // polish on Im L by bisection in a tiny bracket when it changes sign
                             let f = |w: f64| l.eval_jw(w).im;
                             let (a, b) = (w * (1.0 - 1e-7), w * (1.0 + 1e-7));
-                            let wr = if f(a) * f(b) < 0.0 { bisect(&f, a, b) } else { w };
+                            let wr = if f(a) * f(b) < 0.0 {
+                                bisect(&f, a, b)
+                            } else {
+                                w
+                            };
                             out.push(wr);
                         }
                     }
@@ -951,7 +1085,11 @@ fn isolate_levels(
     let hidden = klo < ka.min(kb) || khi > ka.max(kb);
     if ka != kb && !(hidden && depth < 40 && h > 1e-13 * b) {
         // Each level strictly between is crossed (odd number of times): bisect each.
-        let (k1, k2) = if ka < kb { (ka + 1.0, kb) } else { (kb + 1.0, ka) };
+        let (k1, k2) = if ka < kb {
+            (ka + 1.0, kb)
+        } else {
+            (kb + 1.0, ka)
+        };
         let mut k = k1;
         while k <= k2 {
             let level = PI + 2.0 * PI * k;
@@ -1074,7 +1212,9 @@ fn refine_peak(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
 /// Sensitivity curves on the automatic grid (or `w` if given) and peaks refined on the exact response.
 pub fn sensitivity(l: &Tf, w: Option<&[f64]>) -> Result<Sensitivity> {
     if !l.is_proper() {
-        return Err(Error::Unsupported(format!("the loop {l} is improper: sensitivity needs a proper loop")));
+        return Err(Error::Unsupported(format!(
+            "the loop {l} is improper: sensitivity needs a proper loop"
+        )));
     }
     let grid: Vec<f64> = match w {
         Some(w) => w.to_vec(),
@@ -1092,12 +1232,25 @@ pub fn sensitivity(l: &Tf, w: Option<&[f64]>) -> Result<Sensitivity> {
     };
     let peak = |f: &dyn Fn(f64) -> f64| -> (f64, f64) {
         let vals: Vec<f64> = search.iter().map(|&w| f(w)).collect();
-        let (i, _) = vals.iter().enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, v)| if *v > acc.1 { (i, *v) } else { acc });
+        let (i, _) = vals
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |acc, (i, v)| {
+                if *v > acc.1 { (i, *v) } else { acc }
+            });
         let a = search[i.saturating_sub(1)];
         let b = search[(i + 1).min(search.len() - 1)];
-        let (wp, fp) = if b > a { refine_peak(f, a, b) } else { (search[i], vals[i]) };
+        let (wp, fp) = if b > a {
+            refine_peak(f, a, b)
+        } else {
+            (search[i], vals[i])
+        };
         // Also compare with the high-frequency limit (biproper loops).
-        if fp >= vals[i] { (wp, fp) } else { (search[i], vals[i]) }
+        if fp >= vals[i] {
+            (wp, fp)
+        } else {
+            (search[i], vals[i])
+        }
     };
     let (ms_w, ms) = peak(&s_of);
     let (mt_w, mt) = peak(&t_of);

@@ -30,7 +30,10 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<C64>> {
     if a.nrows() == 0 {
         return Ok(Vec::new());
     }
-    if a.as_ref().col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
+    if a.as_ref()
+        .col_iter()
+        .any(|c| c.iter().any(|x| !x.is_finite()))
+    {
         return Err(Error::InvalidInput("matrix has non-finite entries".into()));
     }
     a.eigenvalues()
@@ -257,7 +260,11 @@ pub fn hessenberg_eigenvalues(h: &mut [f64], n: usize) -> Option<Vec<C64>> {
                 if k != m {
                     p = h[at(k, k - 1)];
                     q = h[at(k + 1, k - 1)];
-                    r = if k != nn - 1 { h[at(k + 2, k - 1)] } else { 0.0 };
+                    r = if k != nn - 1 {
+                        h[at(k + 2, k - 1)]
+                    } else {
+                        0.0
+                    };
                     x = p.abs() + q.abs() + r.abs();
                     if x != 0.0 {
                         p /= x;
@@ -323,7 +330,9 @@ mod tests {
     fn hqr_matches_faer_on_random_hessenberg() {
         let mut seed = 12345u64;
         let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         };
         for n in 1..=9 {
@@ -341,7 +350,10 @@ mod tests {
                 let theirs = sorted(eigenvalues(m.as_ref()).unwrap());
                 // Compare as multisets: every eigenvalue of ours close to one of faer's.
                 for z in &ours {
-                    let d = theirs.iter().map(|w| (z - w).norm()).fold(f64::INFINITY, f64::min);
+                    let d = theirs
+                        .iter()
+                        .map(|w| (z - w).norm())
+                        .fold(f64::INFINITY, f64::min);
                     assert!(d < 1e-8, "n={n}: {z} not among {theirs:?}");
                 }
                 let sum_ours: C64 = ours.iter().sum();

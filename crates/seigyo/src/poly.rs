@@ -77,7 +77,11 @@ impl Poly {
 
     /// Coefficient of `s^k`.
     pub fn coeff(&self, k: usize) -> f64 {
-        if k >= self.c.len() { 0.0 } else { self.c[self.c.len() - 1 - k] }
+        if k >= self.c.len() {
+            0.0
+        } else {
+            self.c[self.c.len() - 1 - k]
+        }
     }
 
     /// True if every coefficient is finite.
@@ -268,10 +272,14 @@ impl Poly {
     /// Errors: the zero polynomial and non-finite coefficients.
     pub fn roots(&self) -> Result<Vec<C64>> {
         if self.is_zero() {
-            return Err(Error::InvalidInput("the zero polynomial has no well-defined roots".into()));
+            return Err(Error::InvalidInput(
+                "the zero polynomial has no well-defined roots".into(),
+            ));
         }
         if !self.is_finite() {
-            return Err(Error::InvalidInput("polynomial has non-finite coefficients".into()));
+            return Err(Error::InvalidInput(
+                "polynomial has non-finite coefficients".into(),
+            ));
         }
         let nz = self.zero_root_multiplicity();
         let core = self.deflate_zero_roots(nz);
@@ -508,7 +516,9 @@ impl Sub for &Poly {
 impl Neg for &Poly {
     type Output = Poly;
     fn neg(self) -> Poly {
-        Poly { c: self.c.iter().map(|a| -a).collect() }
+        Poly {
+            c: self.c.iter().map(|a| -a).collect(),
+        }
     }
 }
 
@@ -544,10 +554,14 @@ owned_ops!(Add add, Sub sub, Mul mul);
 /// Wittenmark, *Computer-Controlled Systems*, §5.2.
 pub fn diophantine(a: &Poly, b: &Poly, c: &Poly) -> Result<(Poly, Poly)> {
     if a.is_zero() || b.is_zero() {
-        return Err(Error::InvalidInput("diophantine: A and B must be nonzero".into()));
+        return Err(Error::InvalidInput(
+            "diophantine: A and B must be nonzero".into(),
+        ));
     }
     if !(a.is_finite() && b.is_finite() && c.is_finite()) {
-        return Err(Error::InvalidInput("diophantine: non-finite coefficients".into()));
+        return Err(Error::InvalidInput(
+            "diophantine: non-finite coefficients".into(),
+        ));
     }
     let na = a.degree();
     let nb = b.degree();
@@ -595,13 +609,20 @@ pub fn diophantine(a: &Poly, b: &Poly, c: &Poly) -> Result<(Poly, Poly)> {
             let rb = b.roots().unwrap_or_default();
             let common: Vec<String> = ra
                 .iter()
-                .filter(|z| rb.iter().any(|w| (*z - w).norm() <= 1e-6 * (1.0 + z.norm())))
+                .filter(|z| {
+                    rb.iter()
+                        .any(|w| (*z - w).norm() <= 1e-6 * (1.0 + z.norm()))
+                })
                 .map(|z| format_complex(*z))
                 .collect();
             return Err(Error::InvalidInput(format!(
                 "A and B are not coprime (common root{} {}): A X + B Y = C has no unique solution",
                 if common.len() == 1 { "" } else { "s" },
-                if common.is_empty() { "near each other".to_string() } else { common.join(", ") }
+                if common.is_empty() {
+                    "near each other".to_string()
+                } else {
+                    common.join(", ")
+                }
             )));
         }
     };
@@ -727,7 +748,10 @@ mod tests {
         // (s+1)(s+1.001): not a double root; both must come back to about 1e-10.
         let q = &p(&[1.0, 1.0]) * &p(&[1.0, 1.001]);
         let r = q.roots().unwrap();
-        assert!((r[0].re + 1.0).abs() < 1e-10 && (r[1].re + 1.001).abs() < 1e-10, "{r:?}");
+        assert!(
+            (r[0].re + 1.0).abs() < 1e-10 && (r[1].re + 1.001).abs() < 1e-10,
+            "{r:?}"
+        );
     }
 
     #[test]
@@ -738,15 +762,27 @@ mod tests {
         let mut r = q.roots().unwrap();
         r.reverse();
         for (k, z) in r.iter().enumerate() {
-            assert!((z.re - (k + 1) as f64).abs() < 1e-7 && z.im.abs() < 1e-7, "{r:?}");
+            assert!(
+                (z.re - (k + 1) as f64).abs() < 1e-7 && z.im.abs() < 1e-7,
+                "{r:?}"
+            );
         }
         // Widely scaled roots 1e-3, 1, 1e3 with zero roots.
-        let q = &Poly::from_roots(&[C64::new(-1e-3, 0.0), C64::new(-1.0, 0.0), C64::new(-1e3, 0.0)], 2.0)
-            * &p(&[1.0, 0.0, 0.0]);
+        let q = &Poly::from_roots(
+            &[
+                C64::new(-1e-3, 0.0),
+                C64::new(-1.0, 0.0),
+                C64::new(-1e3, 0.0),
+            ],
+            2.0,
+        ) * &p(&[1.0, 0.0, 0.0]);
         let r = q.roots().unwrap();
         let want = [0.0, 0.0, -1e-3, -1.0, -1e3];
         for (z, w) in r.iter().zip(want) {
-            assert!((z.re - w).abs() <= 1e-13 * w.abs().max(1e-3) && z.im == 0.0, "{r:?}");
+            assert!(
+                (z.re - w).abs() <= 1e-13 * w.abs().max(1e-3) && z.im == 0.0,
+                "{r:?}"
+            );
         }
     }
 
@@ -761,9 +797,21 @@ mod tests {
     fn diophantine_by_substitution() {
         // A = s^2 + s (plant den), B = 1, C = (s+1)^3 ... and a coprime pair with deg B > 0.
         let cases = [
-            (p(&[1.0, 1.0, 0.0]), p(&[2.0, 1.0]), p(&[1.0, 3.0, 3.0, 1.0])),
-            (p(&[0.25, 1.25, 1.0, 0.0]), p(&[1.0]), p(&[0.25, 1.25, 3.125, 3.125])),
-            (p(&[1.0, -2.0, 0.0]), p(&[1.0, 3.0]), Poly::from_roots(&[C64::new(-5.0, 0.0); 5], 1.0)),
+            (
+                p(&[1.0, 1.0, 0.0]),
+                p(&[2.0, 1.0]),
+                p(&[1.0, 3.0, 3.0, 1.0]),
+            ),
+            (
+                p(&[0.25, 1.25, 1.0, 0.0]),
+                p(&[1.0]),
+                p(&[0.25, 1.25, 3.125, 3.125]),
+            ),
+            (
+                p(&[1.0, -2.0, 0.0]),
+                p(&[1.0, 3.0]),
+                Poly::from_roots(&[C64::new(-5.0, 0.0); 5], 1.0),
+            ),
         ];
         for (a, b, c) in cases {
             let (x, y) = diophantine(&a, &b, &c).unwrap();
@@ -797,7 +845,10 @@ mod tests {
 
     #[test]
     fn display_round_trips_as_text() {
-        assert_eq!(p(&[0.25, 1.25, 1.0, 0.0]).to_string(), "0.25*s^3 + 1.25*s^2 + s");
+        assert_eq!(
+            p(&[0.25, 1.25, 1.0, 0.0]).to_string(),
+            "0.25*s^3 + 1.25*s^2 + s"
+        );
         assert_eq!(p(&[-1.0, 0.0, -2.5]).to_string(), "-s^2 - 2.5");
     }
 }

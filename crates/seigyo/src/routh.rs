@@ -52,22 +52,35 @@ fn psub_clean(a: &[f64], b: &[f64]) -> Vec<f64> {
         let x = a.get(k).copied().unwrap_or(0.0);
         let y = b.get(k).copied().unwrap_or(0.0);
         let r = x - y;
-        *ck = if r.abs() <= ZERO_RTOL * x.abs().max(y.abs()) { 0.0 } else { r };
+        *ck = if r.abs() <= ZERO_RTOL * x.abs().max(y.abs()) {
+            0.0
+        } else {
+            r
+        };
     }
     trim(&mut c);
     c
 }
 
 fn low_order(v: &[f64]) -> Option<(usize, f64)> {
-    v.iter().enumerate().find(|(_, x)| **x != 0.0).map(|(k, x)| (k, *x))
+    v.iter()
+        .enumerate()
+        .find(|(_, x)| **x != 0.0)
+        .map(|(k, x)| (k, *x))
 }
 
 impl EpsRat {
     fn num(x: f64) -> Self {
-        EpsRat { n: vec![x], d: vec![1.0] }
+        EpsRat {
+            n: vec![x],
+            d: vec![1.0],
+        }
     }
     fn eps() -> Self {
-        EpsRat { n: vec![0.0, 1.0], d: vec![1.0] }
+        EpsRat {
+            n: vec![0.0, 1.0],
+            d: vec![1.0],
+        }
     }
     fn is_zero(&self) -> bool {
         self.n.iter().all(|x| *x == 0.0)
@@ -76,7 +89,11 @@ impl EpsRat {
     fn sign(&self) -> i32 {
         match (low_order(&self.n), low_order(&self.d)) {
             (Some((_, a)), Some((_, b))) => {
-                if (a > 0.0) == (b > 0.0) { 1 } else { -1 }
+                if (a > 0.0) == (b > 0.0) {
+                    1
+                } else {
+                    -1
+                }
             }
             _ => 0,
         }
@@ -182,7 +199,10 @@ pub struct RouthTable {
     pub stable: bool,
 }
 
-fn ser_rows<S: serde::Serializer>(rows: &[Vec<f64>], s: S) -> core::result::Result<S::Ok, S::Error> {
+fn ser_rows<S: serde::Serializer>(
+    rows: &[Vec<f64>],
+    s: S,
+) -> core::result::Result<S::Ok, S::Error> {
     use serde::ser::SerializeSeq;
     let mut seq = s.serialize_seq(Some(rows.len()))?;
     for r in rows {
@@ -195,10 +215,14 @@ fn ser_rows<S: serde::Serializer>(rows: &[Vec<f64>], s: S) -> core::result::Resu
 /// Builds the Routh table of `p` (descending coefficients, degree ≥ 1 for a useful table).
 pub fn routh(p: &Poly) -> Result<RouthTable> {
     if p.is_zero() {
-        return Err(Error::InvalidInput("the Routh table of the zero polynomial is undefined".into()));
+        return Err(Error::InvalidInput(
+            "the Routh table of the zero polynomial is undefined".into(),
+        ));
     }
     if !p.is_finite() {
-        return Err(Error::InvalidInput("polynomial has non-finite coefficients".into()));
+        return Err(Error::InvalidInput(
+            "polynomial has non-finite coefficients".into(),
+        ));
     }
     let c = p.coeffs().to_vec();
     let n = p.degree();
@@ -288,7 +312,12 @@ pub fn routh(p: &Poly) -> Result<RouthTable> {
         rows_text: rows
             .iter()
             .enumerate()
-            .map(|(k, r)| r[..shown(k).min(width)].iter().map(EpsRat::display).collect())
+            .map(|(k, r)| {
+                r[..shown(k).min(width)]
+                    .iter()
+                    .map(EpsRat::display)
+                    .collect()
+            })
             .collect(),
         row_powers: (0..=n).rev().collect(),
         first_column_signs: signs,
@@ -312,7 +341,10 @@ mod tests {
     fn regular_table() {
         // s^3 + 2 s^2 + 3 s + 4: rows 1 3 / 2 4 / 1 / 4 (Ogata-style textbook case), stable.
         let r = t(&[1.0, 2.0, 3.0, 4.0]);
-        assert_eq!(r.rows, vec![vec![1.0, 3.0], vec![2.0, 4.0], vec![1.0], vec![4.0]]);
+        assert_eq!(
+            r.rows,
+            vec![vec![1.0, 3.0], vec![2.0, 4.0], vec![1.0], vec![4.0]]
+        );
         assert!(r.stable);
         // s^4 + 2 s^3 + 3 s^2 + 4 s + 5: first column 1, 2, 1, -6, 5: two RHP roots.
         let r = t(&[1.0, 2.0, 3.0, 4.0, 5.0]);
@@ -336,7 +368,10 @@ mod tests {
     fn all_zero_row() {
         // s^5 + 7s^4 + 6s^3 + 42s^2 + 8s + 56: the s^3 row vanishes; A = 7s^4 + 42s^2 + 56 = 7(s^2+2)(s^2+4).
         let r = t(&[1.0, 7.0, 6.0, 42.0, 8.0, 56.0]);
-        assert_eq!(r.auxiliary_polynomials, vec![(4, vec![7.0, 0.0, 42.0, 0.0, 56.0])]);
+        assert_eq!(
+            r.auxiliary_polynomials,
+            vec![(4, vec![7.0, 0.0, 42.0, 0.0, 56.0])]
+        );
         assert_eq!(r.rhp_roots, 0);
         assert!(!r.stable);
         let im: Vec<f64> = r.imaginary_axis_roots.iter().map(|z| z.im).collect();
@@ -387,7 +422,11 @@ mod tests {
             }
             let want = roots.iter().filter(|z| z.re > 0.0).count();
             let r = routh(&p).unwrap();
-            assert_eq!(r.rhp_roots, want, "{c:?}: roots {roots:?}, table {:?}", r.rows_text);
+            assert_eq!(
+                r.rhp_roots, want,
+                "{c:?}: roots {roots:?}, table {:?}",
+                r.rows_text
+            );
             assert_eq!(r.stable, want == 0, "{c:?}");
             checked += 1;
         }

@@ -2,8 +2,8 @@
 //! conventions fix for JSON output.
 
 use crate::linalg::C64;
-use serde::ser::{SerializeSeq, SerializeStruct};
 use serde::Serializer;
+use serde::ser::{SerializeSeq, SerializeStruct};
 
 /// A complex number as `{"re": .., "im": ..}`.
 pub struct ReIm(pub C64);

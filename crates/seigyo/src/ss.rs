@@ -3,7 +3,7 @@
 //! `y = P11 u + P12 w, z = P21 u + P22 w, w_i(t) = z_i(t - tau_i)` that time simulation uses.
 
 use crate::error::{Error, Result};
-use crate::linalg::{self, Mat, MatRef, C64};
+use crate::linalg::{self, C64, Mat, MatRef};
 use crate::poly::Poly;
 use crate::tf::Tf;
 
@@ -49,15 +49,29 @@ impl StateSpace {
     /// A model from its matrices; checks dimensions and finiteness.
     pub fn new(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>, d: Mat<f64>) -> Result<Self> {
         let n = a.nrows();
-        if a.ncols() != n || b.nrows() != n || c.ncols() != n || d.nrows() != c.nrows() || d.ncols() != b.ncols() {
+        if a.ncols() != n
+            || b.nrows() != n
+            || c.ncols() != n
+            || d.nrows() != c.nrows()
+            || d.ncols() != b.ncols()
+        {
             return Err(Error::InvalidInput(format!(
                 "state-space dimensions do not fit: A {}x{}, B {}x{}, C {}x{}, D {}x{}",
-                a.nrows(), a.ncols(), b.nrows(), b.ncols(), c.nrows(), c.ncols(), d.nrows(), d.ncols()
+                a.nrows(),
+                a.ncols(),
+                b.nrows(),
+                b.ncols(),
+                c.nrows(),
+                c.ncols(),
+                d.nrows(),
+                d.ncols()
             )));
         }
         for m in [&a, &b, &c, &d] {
             if !(norm_max(m.as_ref()).is_finite()) {
-                return Err(Error::InvalidInput("state-space matrices have non-finite entries".into()));
+                return Err(Error::InvalidInput(
+                    "state-space matrices have non-finite entries".into(),
+                ));
             }
         }
         Ok(StateSpace { a, b, c, d })
@@ -80,11 +94,14 @@ impl StateSpace {
     /// cancelling common pole–zero pairs (tolerance `sqrt(eps)`), so the result is minimal.
     pub fn from_tf(g: &Tf) -> Result<Self> {
         let (n, d, t) = g.as_rational_delay().ok_or_else(|| {
-            Error::Unsupported("only a rational transfer function has a delay-free state-space realization".into())
+            Error::Unsupported(
+                "only a rational transfer function has a delay-free state-space realization".into(),
+            )
         })?;
         if t != 0.0 {
             return Err(Error::Unsupported(
-                "the model has a delay: use DelaySs::from_tf for the internal-delay (LFT) form".into(),
+                "the model has a delay: use DelaySs::from_tf for the internal-delay (LFT) form"
+                    .into(),
             ));
         }
         let (n, d) = if n.is_zero() {
@@ -103,7 +120,9 @@ impl StateSpace {
         }
         let nd = den.degree();
         if !num.is_zero() && num.degree() > nd {
-            return Err(Error::Unsupported("improper transfer function: no state-space realization".into()));
+            return Err(Error::Unsupported(
+                "improper transfer function: no state-space realization".into(),
+            ));
         }
         let lead = den.leading();
         let a_c: Vec<f64> = (0..=nd).map(|k| den.coeff(k) / lead).collect(); // ascending, a_c[nd] = 1
@@ -146,12 +165,19 @@ impl StateSpace {
             return Tf::gain(dij);
         }
         let pa = Self::charpoly(self.a.as_ref())?;
-        let abc = Mat::from_fn(n, n, |r, s| self.a[(r, s)] - self.b[(r, j)] * self.c[(i, s)]);
+        let abc = Mat::from_fn(n, n, |r, s| {
+            self.a[(r, s)] - self.b[(r, j)] * self.c[(i, s)]
+        });
         let pabc = Self::charpoly(abc.as_ref())?;
         let num = &(&pabc - &pa) + &pa.scale(dij);
         // Clean rounding-level coefficients relative to the characteristic polynomial.
         let scale = pa.norm_inf().max(pabc.norm_inf());
-        let num = Poly::new(num.raw().iter().map(|c| if c.abs() <= 1e-13 * scale { 0.0 } else { *c }).collect::<Vec<_>>());
+        let num = Poly::new(
+            num.raw()
+                .iter()
+                .map(|c| if c.abs() <= 1e-13 * scale { 0.0 } else { *c })
+                .collect::<Vec<_>>(),
+        );
         Tf::rational(num, pa)
     }
 
@@ -183,22 +209,38 @@ impl StateSpace {
     /// Series connection: `self` first, then `o` (`y = G_o G_self u`).
     pub fn series(&self, o: &StateSpace) -> Result<StateSpace> {
         if o.ninputs() != self.noutputs() {
-            return Err(Error::InvalidInput("series: output and input sizes differ".into()));
+            return Err(Error::InvalidInput(
+                "series: output and input sizes differ".into(),
+            ));
         }
         let (n1, n2) = (self.nstates(), o.nstates());
         let a = Mat::from_fn(n1 + n2, n1 + n2, |i, j| match (i < n1, j < n1) {
             (true, true) => self.a[(i, j)],
             (true, false) => 0.0,
-            (false, true) => (0..o.ninputs()).map(|k| o.b[(i - n1, k)] * self.c[(k, j)]).sum(),
+            (false, true) => (0..o.ninputs())
+                .map(|k| o.b[(i - n1, k)] * self.c[(k, j)])
+                .sum(),
             (false, false) => o.a[(i - n1, j - n1)],
         });
         let b = Mat::from_fn(n1 + n2, self.ninputs(), |i, j| {
-            if i < n1 { self.b[(i, j)] } else { (0..o.ninputs()).map(|k| o.b[(i - n1, k)] * self.d[(k, j)]).sum() }
+            if i < n1 {
+                self.b[(i, j)]
+            } else {
+                (0..o.ninputs())
+                    .map(|k| o.b[(i - n1, k)] * self.d[(k, j)])
+                    .sum()
+            }
         });
         let c = Mat::from_fn(o.noutputs(), n1 + n2, |i, j| {
-            if j < n1 { (0..o.ninputs()).map(|k| o.d[(i, k)] * self.c[(k, j)]).sum() } else { o.c[(i, j - n1)] }
+            if j < n1 {
+                (0..o.ninputs()).map(|k| o.d[(i, k)] * self.c[(k, j)]).sum()
+            } else {
+                o.c[(i, j - n1)]
+            }
         });
-        let d = Mat::from_fn(o.noutputs(), self.ninputs(), |i, j| (0..o.ninputs()).map(|k| o.d[(i, k)] * self.d[(k, j)]).sum());
+        let d = Mat::from_fn(o.noutputs(), self.ninputs(), |i, j| {
+            (0..o.ninputs()).map(|k| o.d[(i, k)] * self.d[(k, j)]).sum()
+        });
         StateSpace::new(a, b, c, d)
     }
 
@@ -209,9 +251,23 @@ impl StateSpace {
         }
         let a = blockdiag(self.a.as_ref(), o.a.as_ref());
         let n1 = self.nstates();
-        let b = Mat::from_fn(a.nrows(), self.ninputs(), |i, j| if i < n1 { self.b[(i, j)] } else { o.b[(i - n1, j)] });
-        let c = Mat::from_fn(self.noutputs(), a.ncols(), |i, j| if j < n1 { self.c[(i, j)] } else { o.c[(i, j - n1)] });
-        let d = Mat::from_fn(self.noutputs(), self.ninputs(), |i, j| self.d[(i, j)] + o.d[(i, j)]);
+        let b = Mat::from_fn(a.nrows(), self.ninputs(), |i, j| {
+            if i < n1 {
+                self.b[(i, j)]
+            } else {
+                o.b[(i - n1, j)]
+            }
+        });
+        let c = Mat::from_fn(self.noutputs(), a.ncols(), |i, j| {
+            if j < n1 {
+                self.c[(i, j)]
+            } else {
+                o.c[(i, j - n1)]
+            }
+        });
+        let d = Mat::from_fn(self.noutputs(), self.ninputs(), |i, j| {
+            self.d[(i, j)] + o.d[(i, j)]
+        });
         StateSpace::new(a, b, c, d)
     }
 
@@ -223,19 +279,29 @@ impl StateSpace {
         }
         let (n1, n2) = (self.nstates(), g2.nstates());
         // F = (I + D1 D2)^-1, computed column by column.
-        let idd = Mat::from_fn(p1, p1, |i, j| (if i == j { 1.0 } else { 0.0 }) + (0..m1).map(|k| self.d[(i, k)] * g2.d[(k, j)]).sum::<f64>());
+        let idd = Mat::from_fn(p1, p1, |i, j| {
+            (if i == j { 1.0 } else { 0.0 })
+                + (0..m1).map(|k| self.d[(i, k)] * g2.d[(k, j)]).sum::<f64>()
+        });
         let mut f = Mat::zeros(p1, p1);
         for j in 0..p1 {
             let e: Vec<f64> = (0..p1).map(|i| if i == j { 1.0 } else { 0.0 }).collect();
             let col = linalg::solve(idd.as_ref(), &e, 1e-13).map_err(|_| {
-                Error::InvalidInput("feedback: the loop is ill-posed (I + D1 D2 is singular)".into())
+                Error::InvalidInput(
+                    "feedback: the loop is ill-posed (I + D1 D2 is singular)".into(),
+                )
             })?;
             for i in 0..p1 {
                 f[(i, j)] = col[i];
             }
         }
         let mm = |x: MatRef<'_, f64>, y: MatRef<'_, f64>| -> Mat<f64> { x * y };
-        let (a1, b1, c1, d1) = (self.a.as_ref(), self.b.as_ref(), self.c.as_ref(), self.d.as_ref());
+        let (a1, b1, c1, d1) = (
+            self.a.as_ref(),
+            self.b.as_ref(),
+            self.c.as_ref(),
+            self.d.as_ref(),
+        );
         let (a2, b2, c2, d2) = (g2.a.as_ref(), g2.b.as_ref(), g2.c.as_ref(), g2.d.as_ref());
         // y1 = F C1 x1 - F D1 C2 x2 + F D1 r ; u1 = r - C2 x2 - D2 y1
         let fc1 = mm(f.as_ref(), c1);
@@ -258,14 +324,31 @@ impl StateSpace {
         });
         let b_top = mm(b1, u_r.as_ref());
         let b_bot = mm(b2, fd1.as_ref());
-        let b = Mat::from_fn(n, m1, |i, j| if i < n1 { b_top[(i, j)] } else { b_bot[(i - n1, j)] });
-        let c = Mat::from_fn(p1, n, |i, j| if j < n1 { fc1[(i, j)] } else { -fd1c2[(i, j - n1)] });
+        let b = Mat::from_fn(n, m1, |i, j| {
+            if i < n1 {
+                b_top[(i, j)]
+            } else {
+                b_bot[(i - n1, j)]
+            }
+        });
+        let c = Mat::from_fn(p1, n, |i, j| {
+            if j < n1 {
+                fc1[(i, j)]
+            } else {
+                -fd1c2[(i, j - n1)]
+            }
+        });
         StateSpace::new(a, b, c, fd1)
     }
 
     /// The controllable part by the orthogonal staircase (Varga, 1981): repeated SVDs split off the states
     /// each block of `B`, then of `A`, reaches; rank decisions at `tol`.
-    fn controllable_part(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, tol: f64) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
+    fn controllable_part(
+        a: &Mat<f64>,
+        b: &Mat<f64>,
+        c: &Mat<f64>,
+        tol: f64,
+    ) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
         let n = a.nrows();
         let (mut a, mut b, mut c) = (a.clone(), b.clone(), c.clone());
         let mut k0 = 0;
@@ -282,7 +365,11 @@ impl StateSpace {
             }
             // Q = diag(I_k0, U)
             let q = Mat::from_fn(n, n, |i, j| {
-                if i < k0 || j < k0 { if i == j { 1.0 } else { 0.0 } } else { u[(i - k0, j - k0)] }
+                if i < k0 || j < k0 {
+                    if i == j { 1.0 } else { 0.0 }
+                } else {
+                    u[(i - k0, j - k0)]
+                }
             });
             a = q.transpose() * &a * &q;
             b = q.transpose() * &b;
@@ -299,10 +386,24 @@ impl StateSpace {
     /// A minimal realization: the controllable, then observable, part (orthogonal staircases; rank
     /// tolerance `1e-10 max(1, |A|, |B|, |C|)`), with the same transfer matrix.
     pub fn minreal(&self) -> Result<StateSpace> {
-        let tol = 1e-10 * 1f64.max(norm_max(self.a.as_ref())).max(norm_max(self.b.as_ref())).max(norm_max(self.c.as_ref()));
+        let tol = 1e-10
+            * 1f64
+                .max(norm_max(self.a.as_ref()))
+                .max(norm_max(self.b.as_ref()))
+                .max(norm_max(self.c.as_ref()));
         let (a, b, c) = Self::controllable_part(&self.a, &self.b, &self.c, tol)?;
-        let (at, ct, bt) = Self::controllable_part(&a.transpose().to_owned(), &c.transpose().to_owned(), &b.transpose().to_owned(), tol)?;
-        StateSpace::new(at.transpose().to_owned(), bt.transpose().to_owned(), ct.transpose().to_owned(), self.d.clone())
+        let (at, ct, bt) = Self::controllable_part(
+            &a.transpose().to_owned(),
+            &c.transpose().to_owned(),
+            &b.transpose().to_owned(),
+            tol,
+        )?;
+        StateSpace::new(
+            at.transpose().to_owned(),
+            bt.transpose().to_owned(),
+            ct.transpose().to_owned(),
+            self.d.clone(),
+        )
     }
 
     /// Poles: eigenvalues of `A`.
@@ -332,23 +433,30 @@ impl DelaySs {
         let mut blocks_h = Vec::new(); // (tau, ss of d_k/d_0)
         for (tau, dk) in &g.den().terms()[1..] {
             if dk.degree() > d0.degree() {
-                return Err(Error::Unsupported("advanced-type denominator: no causal realization".into()));
+                return Err(Error::Unsupported(
+                    "advanced-type denominator: no causal realization".into(),
+                ));
             }
             blocks_h.push((*tau, StateSpace::from_polys(dk, &d0)?));
         }
         let mut blocks_f = Vec::new(); // (sigma, ss of n_j/d_0)
         for (sigma, nj) in g.num().terms() {
             if nj.degree() > d0.degree() {
-                return Err(Error::Unsupported("improper numerator: no state-space realization".into()));
+                return Err(Error::Unsupported(
+                    "improper numerator: no state-space realization".into(),
+                ));
             }
             blocks_f.push((*sigma, StateSpace::from_polys(nj, &d0)?));
         }
         // Channels: delayed numerator terms first (input w to F_j), then denominator terms (input w' to H_k).
-        let f_delayed: Vec<usize> = (0..blocks_f.len()).filter(|&j| blocks_f[j].0 > 0.0).collect();
+        let f_delayed: Vec<usize> = (0..blocks_f.len())
+            .filter(|&j| blocks_f[j].0 > 0.0)
+            .collect();
         let nch = f_delayed.len() + blocks_h.len();
         let mut tau: Vec<f64> = f_delayed.iter().map(|&j| blocks_f[j].0).collect();
         tau.extend(blocks_h.iter().map(|b| b.0));
-        let ns: usize = blocks_h.iter().map(|b| b.1.nstates()).sum::<usize>() + blocks_f.iter().map(|b| b.1.nstates()).sum::<usize>();
+        let ns: usize = blocks_h.iter().map(|b| b.1.nstates()).sum::<usize>()
+            + blocks_f.iter().map(|b| b.1.nstates()).sum::<usize>();
         let (ni, no) = (1 + nch, 1 + nch);
         let mut a = Mat::zeros(ns, ns);
         let mut b = Mat::zeros(ns, ni);
@@ -418,7 +526,10 @@ impl DelaySs {
                 d[(r, q)] = v_in[q];
             }
         }
-        Ok(DelaySs { p: StateSpace::new(a, b, c, d)?, tau })
+        Ok(DelaySs {
+            p: StateSpace::new(a, b, c, d)?,
+            tau,
+        })
     }
 
     /// `G(jw)` through the LFT.
@@ -428,9 +539,19 @@ impl DelaySs {
         if nd == 0 {
             return pm[(0, 0)];
         }
-        let delta: Vec<C64> = self.tau.iter().map(|t| C64::new(0.0, -w * t).exp()).collect();
+        let delta: Vec<C64> = self
+            .tau
+            .iter()
+            .map(|t| C64::new(0.0, -w * t).exp())
+            .collect();
         // (I - P22 Δ) x = P21
-        let m = Mat::from_fn(nd, nd, |i, j| (if i == j { C64::new(1.0, 0.0) } else { C64::new(0.0, 0.0) }) - pm[(1 + i, 1 + j)] * delta[j]);
+        let m = Mat::from_fn(nd, nd, |i, j| {
+            (if i == j {
+                C64::new(1.0, 0.0)
+            } else {
+                C64::new(0.0, 0.0)
+            }) - pm[(1 + i, 1 + j)] * delta[j]
+        });
         let rhs = Mat::from_fn(nd, 1, |i, _| pm[(1 + i, 0)]);
         let x = linalg::solve_complex(m.as_ref(), rhs.as_ref());
         let mut g = pm[(0, 0)];
@@ -448,13 +569,21 @@ mod tests {
 
     #[test]
     fn tf_ss_tf_round_trip() {
-        for e in ["(2.125*s + 3.15)/(0.25*s^3 + 1.25*s^2 + s)", "(s^2+3)/(s^2+2*s+5)", "4", "1/(s+1)^3"] {
+        for e in [
+            "(2.125*s + 3.15)/(0.25*s^3 + 1.25*s^2 + s)",
+            "(s^2+3)/(s^2+2*s+5)",
+            "4",
+            "1/(s+1)^3",
+        ] {
             let g = parse(e).unwrap();
             let ss = StateSpace::from_tf(&g).unwrap();
             let back = ss.to_tf(0, 0).unwrap();
             for w in [0.01, 0.3, 2.0, 50.0] {
                 let (a, b) = (g.eval_jw(w), back.eval_jw(w));
-                assert!((a - b).norm() <= 1e-10 * a.norm().max(1.0), "{e} at {w}: {a} vs {b}");
+                assert!(
+                    (a - b).norm() <= 1e-10 * a.norm().max(1.0),
+                    "{e} at {w}: {a} vs {b}"
+                );
                 assert!((ss.eval_jw(w)[(0, 0)] - a).norm() <= 1e-10 * a.norm().max(1.0));
             }
         }
@@ -463,7 +592,8 @@ mod tests {
     #[test]
     fn minreal_removes_uncontrollable_and_unobservable_modes() {
         // (s+1)/((s+1)(s+2)) realized without cancellation has 2 states; minimal has 1.
-        let ss = StateSpace::from_polys(&Poly::new([1.0, 1.0]), &Poly::new([1.0, 3.0, 2.0])).unwrap();
+        let ss =
+            StateSpace::from_polys(&Poly::new([1.0, 1.0]), &Poly::new([1.0, 3.0, 2.0])).unwrap();
         assert_eq!(ss.nstates(), 2);
         let m = ss.minreal().unwrap();
         assert_eq!(m.nstates(), 1);
@@ -478,7 +608,10 @@ mod tests {
     fn feedback_poles_are_closed_loop_roots() {
         let g = parse("(s+3)/(s^3+2*s^2+s+1)").unwrap();
         let h = parse("2/(s+4)").unwrap();
-        let ss = StateSpace::from_tf(&g).unwrap().feedback(&StateSpace::from_tf(&h).unwrap()).unwrap();
+        let ss = StateSpace::from_tf(&g)
+            .unwrap()
+            .feedback(&StateSpace::from_tf(&h).unwrap())
+            .unwrap();
         let mut p = ss.poles().unwrap();
         let cl = g.feedback(&h).unwrap();
         let mut r = cl.poles().unwrap();
@@ -503,7 +636,10 @@ mod tests {
             // (w = 0 is avoided: a block of the realization may hold an integrator that only the loop cancels.)
             for w in [1e-3, 0.2, 1.7, 9.0, 120.0] {
                 let (a, b) = (g.eval_jw(w), lft.eval_jw(w));
-                assert!((a - b).norm() <= 1e-10 * a.norm().max(1.0), "{e} at {w}: {a} vs {b}");
+                assert!(
+                    (a - b).norm() <= 1e-10 * a.norm().max(1.0),
+                    "{e} at {w}: {a} vs {b}"
+                );
             }
         }
     }

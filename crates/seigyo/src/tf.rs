@@ -10,7 +10,7 @@ use core::fmt;
 use crate::delay::{DelayClass, QuasiPoly};
 use crate::error::{Error, Result};
 use crate::linalg::C64;
-use crate::poly::{cancel_common_roots, fmt_num, write_poly, Poly, ZERO_POLY};
+use crate::poly::{Poly, ZERO_POLY, cancel_common_roots, fmt_num, write_poly};
 
 /// Highest polynomial degree the algebra builds before refusing (a guard against `(s+1)^1000`-style blow-up).
 pub const MAX_DEGREE: usize = 400;
@@ -35,7 +35,9 @@ impl Tf {
     /// (`exp(+T s)`), and on blow-up beyond [`MAX_DEGREE`]/[`MAX_TERMS`].
     pub fn new(num: QuasiPoly, den: QuasiPoly) -> Result<Self> {
         if den.is_zero() {
-            return Err(Error::InvalidInput("division by zero: the denominator is identically zero".into()));
+            return Err(Error::InvalidInput(
+                "division by zero: the denominator is identically zero".into(),
+            ));
         }
         if !num.is_finite() || !den.is_finite() {
             return Err(Error::InvalidInput(
@@ -57,10 +59,17 @@ impl Tf {
             }
         }
         if num.is_zero() {
-            return Ok(Tf { num, den: QuasiPoly::from_poly(Poly::constant(1.0)) });
+            return Ok(Tf {
+                num,
+                den: QuasiPoly::from_poly(Poly::constant(1.0)),
+            });
         }
         let shift = den.min_delay();
-        let (num, den) = if shift > 0.0 { (num.shift(-shift), den.shift(-shift)) } else { (num, den) };
+        let (num, den) = if shift > 0.0 {
+            (num.shift(-shift), den.shift(-shift))
+        } else {
+            (num, den)
+        };
         if num.min_delay() < 0.0 {
             return Err(Error::InvalidInput(format!(
                 "the model predicts the future: it contains exp(+{}*s) (a dead time must be exp(-T*s) with T >= 0)",
@@ -88,7 +97,10 @@ impl Tf {
 
     /// The Laplace variable `s`.
     pub fn s() -> Self {
-        Tf { num: QuasiPoly::from_poly(Poly::s()), den: QuasiPoly::from_poly(Poly::constant(1.0)) }
+        Tf {
+            num: QuasiPoly::from_poly(Poly::s()),
+            den: QuasiPoly::from_poly(Poly::constant(1.0)),
+        }
     }
 
     /// A pure delay `exp(-tau s)`.
@@ -201,7 +213,11 @@ impl Tf {
             return Some(0.0);
         }
         let lim = 64.min(self.num.max_degree().max(self.den.max_degree()) + 2);
-        let first = |q: &QuasiPoly| (0..=lim).map(|k| (k, q.derivative_at_zero(k))).find(|(_, v)| *v != 0.0);
+        let first = |q: &QuasiPoly| {
+            (0..=lim)
+                .map(|k| (k, q.derivative_at_zero(k)))
+                .find(|(_, v)| *v != 0.0)
+        };
         let (kn, vn) = first(&self.num)?;
         let (kd, vd) = first(&self.den)?;
         match kn.cmp(&kd) {
@@ -215,7 +231,9 @@ impl Tf {
     /// a pole and a zero within `tol * max(1, |p|)` cancel. Returns the reduced model and the cancelled roots.
     pub fn minreal(&self, tol: f64) -> Result<(Tf, Vec<C64>)> {
         let (n, d, t) = self.as_rational_delay().ok_or_else(|| {
-            Error::Unsupported("minreal needs a model that is rational apart from one input/output delay".into())
+            Error::Unsupported(
+                "minreal needs a model that is rational apart from one input/output delay".into(),
+            )
         })?;
         let (n2, d2, c) = cancel_common_roots(n, d, tol)?;
         Ok((Tf::with_delay(n2, d2, t)?, c))
@@ -252,7 +270,9 @@ impl Tf {
     /// `1 / G`.
     pub fn inv(&self) -> Result<Tf> {
         if self.num.is_zero() {
-            return Err(Error::InvalidInput("division by zero: the divisor is identically zero".into()));
+            return Err(Error::InvalidInput(
+                "division by zero: the divisor is identically zero".into(),
+            ));
         }
         Tf::new(self.den.clone(), self.num.clone())
     }
@@ -262,7 +282,10 @@ impl Tf {
         if self.den == o.den {
             return Tf::new(&self.num + &o.num, self.den.clone());
         }
-        Tf::new(&(&self.num * &o.den) + &(&o.num * &self.den), &self.den * &o.den)
+        Tf::new(
+            &(&self.num * &o.den) + &(&o.num * &self.den),
+            &self.den * &o.den,
+        )
     }
 
     /// `G1 - G2`.
@@ -272,7 +295,10 @@ impl Tf {
 
     /// `-G`.
     pub fn neg(&self) -> Tf {
-        Tf { num: self.num.scale(-1.0), den: self.den.clone() }
+        Tf {
+            num: self.num.scale(-1.0),
+            den: self.den.clone(),
+        }
     }
 
     /// `G1 G2` (series connection).
@@ -283,7 +309,9 @@ impl Tf {
     /// `G1 / G2`.
     pub fn div(&self, o: &Tf) -> Result<Tf> {
         if o.num.is_zero() {
-            return Err(Error::InvalidInput("division by zero: the divisor is identically zero".into()));
+            return Err(Error::InvalidInput(
+                "division by zero: the divisor is identically zero".into(),
+            ));
         }
         Tf::new(&self.num * &o.den, &self.den * &o.num)
     }
@@ -371,7 +399,10 @@ mod tests {
         let integ = Tf::rational(Poly::constant(1.0), Poly::s()).unwrap();
         assert_eq!(integ.dc_gain(), None);
         // (1 - exp(-s))/s -> 1 as s -> 0 (L'Hôpital on a quasi-polynomial)
-        let q = QuasiPoly::from_terms(vec![(0.0, Poly::constant(1.0)), (1.0, Poly::constant(-1.0))]);
+        let q = QuasiPoly::from_terms(vec![
+            (0.0, Poly::constant(1.0)),
+            (1.0, Poly::constant(-1.0)),
+        ]);
         let g = Tf::new(q, QuasiPoly::from_poly(Poly::s())).unwrap();
         assert_eq!(g.dc_gain(), Some(1.0));
         assert_eq!(Tf::s().dc_gain(), Some(0.0));
@@ -382,6 +413,11 @@ mod tests {
         let g = Tf::rational(Poly::new([2.125, 3.15]), Poly::new([0.25, 1.25, 1.0, 0.0])).unwrap();
         assert_eq!(g.to_string(), "(2.125*s + 3.15)/(0.25*s^3 + 1.25*s^2 + s)");
         assert_eq!(foptd(1.0, 0.1, 0.1).to_string(), "exp(-0.1*s)/(0.1*s + 1)");
-        assert_eq!(Tf::with_delay(Poly::constant(0.4), Poly::constant(1.0), 0.008).unwrap().to_string(), "0.4*exp(-0.008*s)");
+        assert_eq!(
+            Tf::with_delay(Poly::constant(0.4), Poly::constant(1.0), 0.008)
+                .unwrap()
+                .to_string(),
+            "0.4*exp(-0.008*s)"
+        );
     }
 }

@@ -3,7 +3,7 @@
 
 use seigyo::expr::parse;
 use seigyo::freq::{margins, nyquist_stability, rhp_zeros_quasi, sensitivity};
-use seigyo::{Poly, Tf, C64};
+use seigyo::{C64, Poly, Tf};
 use std::f64::consts::PI;
 
 /// Bisection for a sign change of `f` on `[a, b]` (test-local, independent of the library).
@@ -12,7 +12,11 @@ fn root(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
     assert!(fa0 * f(b) < 0.0, "no bracket");
     for _ in 0..200 {
         let m = 0.5 * (a + b);
-        if (f(m) > 0.0) == (fa0 > 0.0) { a = m } else { b = m }
+        if (f(m) > 0.0) == (fa0 > 0.0) {
+            a = m
+        } else {
+            b = m
+        }
     }
     0.5 * (a + b)
 }
@@ -34,7 +38,11 @@ fn gain_margin_of_first_order_plus_delay_matches_seed_002_eq16() {
         // The loop K exp(-s)/(s+a) is stable exactly for K below that limit (and a + K > 0).
         for (k, stable) in [(0.98 * want, true), (1.02 * want, false)] {
             let lk = parse(&format!("{k}*exp(-s)/(s+{a})")).unwrap();
-            assert_eq!(nyquist_stability(&lk).unwrap().stable, stable, "a={a}, K={k}");
+            assert_eq!(
+                nyquist_stability(&lk).unwrap().stable,
+                stable,
+                "a={a}, K={k}"
+            );
         }
     }
 }
@@ -48,7 +56,11 @@ fn integrator_plus_delay_closed_forms() {
         let m = margins(&l).unwrap();
         let pm = 90.0 - (k * t).to_degrees();
         assert!((m.gain_crossover_rad_s.unwrap() - k).abs() < 1e-12 * k);
-        assert!((m.phase_margin_deg.unwrap() - pm).abs() < 1e-9, "{:?}", m.phase_margin_deg);
+        assert!(
+            (m.phase_margin_deg.unwrap() - pm).abs() < 1e-9,
+            "{:?}",
+            m.phase_margin_deg
+        );
         assert!((m.phase_crossover_rad_s.unwrap() - PI / (2.0 * t)).abs() < 1e-9 / t);
         assert!((m.gain_margin.unwrap() - PI / (2.0 * k * t)).abs() < 1e-9);
         assert!((m.delay_margin_s.unwrap() - (PI / 2.0 - k * t) / k).abs() < 1e-12);
@@ -57,7 +69,11 @@ fn integrator_plus_delay_closed_forms() {
         // Phase crossovers repeat every 2 pi / T: w_m = (4m + 1) pi / (2T); GM grows like w_m / K.
         for (i, p) in m.crossings.phase.iter().enumerate() {
             let w = (4.0 * i as f64 + 1.0) * PI / (2.0 * t);
-            assert!((p.w_rad_s - w).abs() < 1e-8 * w, "crossing {i}: {} vs {w}", p.w_rad_s);
+            assert!(
+                (p.w_rad_s - w).abs() < 1e-8 * w,
+                "crossing {i}: {} vs {w}",
+                p.w_rad_s
+            );
             assert!((p.gain_margin - w / k).abs() < 1e-8 * w / k);
         }
         assert!(m.crossings.phase.len() >= 2);
@@ -92,16 +108,35 @@ fn third_order_rational_closed_form() {
 fn seed_003_phase_margins() {
     let den = |s: C64| 0.25 * s * s * s + 1.25 * s * s + s;
     let cases: [(&str, Box<dyn Fn(C64) -> C64>, f64); 3] = [
-        ("(2.7616*s^2 + 9.0614*s + 10)/(0.25*s^3 + 1.25*s^2 + s)", Box::new(move |s| (2.7616 * s * s + 9.0614 * s + 10.0) / den(s)), 98.427),
-        ("(2.125*s + 3.125)/(0.25*s^3 + 1.25*s^2 + s)", Box::new(move |s| (2.125 * s + 3.125) / den(s)), 52.936),
-        ("(2.125*s + 3.15)/(0.25*s^3 + 1.25*s^2 + s)", Box::new(move |s| (2.125 * s + 3.15) / den(s)), 52.683),
+        (
+            "(2.7616*s^2 + 9.0614*s + 10)/(0.25*s^3 + 1.25*s^2 + s)",
+            Box::new(move |s| (2.7616 * s * s + 9.0614 * s + 10.0) / den(s)),
+            98.427,
+        ),
+        (
+            "(2.125*s + 3.125)/(0.25*s^3 + 1.25*s^2 + s)",
+            Box::new(move |s| (2.125 * s + 3.125) / den(s)),
+            52.936,
+        ),
+        (
+            "(2.125*s + 3.15)/(0.25*s^3 + 1.25*s^2 + s)",
+            Box::new(move |s| (2.125 * s + 3.15) / den(s)),
+            52.683,
+        ),
     ];
     for (expr, f, seed_or_true) in cases {
         let wc = root(|w| f(C64::new(0.0, w)).norm().ln(), 1e-3, 1e3);
         let pm_independent = 180.0 + f(C64::new(0.0, wc)).arg().to_degrees();
         let m = margins(&parse(expr).unwrap()).unwrap();
-        assert!((m.phase_margin_deg.unwrap() - pm_independent).abs() < 1e-9, "{expr}");
-        assert!((m.phase_margin_deg.unwrap() - seed_or_true).abs() < 1e-3, "{expr}: {:?}", m.phase_margin_deg);
+        assert!(
+            (m.phase_margin_deg.unwrap() - pm_independent).abs() < 1e-9,
+            "{expr}"
+        );
+        assert!(
+            (m.phase_margin_deg.unwrap() - seed_or_true).abs() < 1e-3,
+            "{expr}: {:?}",
+            m.phase_margin_deg
+        );
         // Table 7: infinite gain margin (phase never reaches -180°).
         assert!(m.gain_margin.is_none() && m.crossings.phase.is_empty());
         assert!(m.closed_loop_stable);
@@ -137,7 +172,10 @@ fn nyquist_agrees_with_closed_loop_roots() {
         let cl = &d + &n;
         let r = cl.roots().unwrap();
         let ol = d.roots().unwrap();
-        if r.iter().chain(ol.iter()).any(|z| z.re.abs() < 1e-4 * (1.0 + z.norm()) && !(z.norm() == 0.0)) {
+        if r.iter()
+            .chain(ol.iter())
+            .any(|z| z.re.abs() < 1e-4 * (1.0 + z.norm()) && !(z.norm() == 0.0))
+        {
             continue;
         }
         let want = r.iter().filter(|z| z.re > 0.0).count() as i64;
@@ -178,8 +216,16 @@ fn nyquist_with_delay_agrees_with_quasi_polynomial_count() {
 /// A neutral loop: `L = K exp(-s)` with `|K| >= 1` is not stable whatever a finite count says.
 #[test]
 fn neutral_loop_with_radius_at_least_one_is_unstable() {
-    assert!(!nyquist_stability(&parse("1.2*exp(-0.1*s)").unwrap()).unwrap().stable);
-    assert!(!nyquist_stability(&parse("exp(-0.1*s)").unwrap()).unwrap().stable);
+    assert!(
+        !nyquist_stability(&parse("1.2*exp(-0.1*s)").unwrap())
+            .unwrap()
+            .stable
+    );
+    assert!(
+        !nyquist_stability(&parse("exp(-0.1*s)").unwrap())
+            .unwrap()
+            .stable
+    );
     let ok = nyquist_stability(&parse("0.4*exp(-0.008*s)").unwrap()).unwrap();
     assert!(ok.stable);
     // Biproper loop with delay, |L(inf)| = 0.5: (s+2)/(2s+1) e^{-s}
@@ -209,7 +255,12 @@ fn sensitivity_peak_is_inverse_distance_to_minus_one() {
         }
         w *= 1.0 + 1e-5;
     }
-    assert!((s.ms - 1.0 / dmin).abs() < 1e-6 * s.ms, "{} vs {}", s.ms, 1.0 / dmin);
+    assert!(
+        (s.ms - 1.0 / dmin).abs() < 1e-6 * s.ms,
+        "{} vs {}",
+        s.ms,
+        1.0 / dmin
+    );
     assert!((s.ms_w_rad_s - wbest).abs() < 1e-3 * wbest);
 }
 
@@ -248,7 +299,13 @@ fn unstable_plant_with_delay_stability_interval() {
     let a: f64 = 0.5;
     let w = root(|w| w.sin() * a - w * w.cos(), 1e-6, PI / 2.0 - 1e-9);
     let kmax = (w * w + a * a).sqrt();
-    for (k, want) in [(0.45, false), (0.55, true), (1.0, true), (0.99 * kmax, true), (1.01 * kmax, false)] {
+    for (k, want) in [
+        (0.45, false),
+        (0.55, true),
+        (1.0, true),
+        (0.99 * kmax, true),
+        (1.01 * kmax, false),
+    ] {
         let l = parse(&format!("{k}*exp(-s)/(s-{a})")).unwrap();
         let ny = nyquist_stability(&l).unwrap();
         assert_eq!(ny.open_loop_rhp_poles, 1);

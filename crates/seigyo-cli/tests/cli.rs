@@ -1,0 +1,212 @@
+//! The binary end to end: JSON fields of every command, exit codes, and hostile input that must never panic.
+
+use std::process::Command;
+
+fn seigyo(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_seigyo"))
+        .args(args)
+        .output()
+        .expect("run seigyo");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let mut a = vec!["--json"];
+    a.extend_from_slice(args);
+    let (code, out, err) = seigyo(&a);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    serde_json::from_str(&out)
+        .unwrap_or_else(|e| panic!("{args:?}: stdout is not one JSON object ({e}): {out}"))
+}
+
+#[test]
+fn margin_json_fields() {
+    let v = json(&["margin", "2*exp(-0.1*s)/(0.1*s+1)"]);
+    for k in [
+        "gain_margin",
+        "gain_margin_db",
+        "phase_crossover_rad_s",
+        "phase_margin_deg",
+        "gain_crossover_rad_s",
+        "delay_margin_s",
+        "closed_loop_stable",
+        "crossings",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    // Gain crossover: |2/(0.1 jw + 1)| = 1 -> w = sqrt(3)/0.1; PM = 180 - atan(sqrt 3)*180/pi - w*0.1*180/pi.
+    let wc = 3f64.sqrt() / 0.1;
+    let pm = 180.0 - 60.0 - (wc * 0.1).to_degrees();
+    assert!((v["gain_crossover_rad_s"].as_f64().unwrap() - wc).abs() < 1e-9);
+    assert!((v["phase_margin_deg"].as_f64().unwrap() - pm).abs() < 1e-9);
+    assert!(v["crossings"]["gain"][0]["w_rad_s"].is_f64());
+    assert!(v["crossings"]["phase"][0]["gain_margin"].is_f64());
+    assert_eq!(v["closed_loop_stable"], true);
+    // No phase crossover: gain margin is null, not a huge number.
+    let v = json(&["margin", "(2.125*s + 3.15)/(0.25*s^3 + 1.25*s^2 + s)"]);
+    assert!(v["gain_margin"].is_null() && v["gain_margin_db"].is_null());
+}
+
+#[test]
+fn other_commands_json_fields() {
+    let v = json(&[
+        "bode",
+        "exp(-0.1*s)/(0.1*s+1)",
+        "--hz",
+        "--w-min",
+        "0.1",
+        "--w-max",
+        "100",
+        "--points",
+        "50",
+    ]);
+    for k in ["w_rad_s", "mag", "mag_db", "phase_deg", "f_hz"] {
+        assert_eq!(v[k].as_array().map(|a| a.len()), Some(50), "{k}");
+    }
+    // phase at f = 100 Hz: -atan(0.1 w) - 0.1 w, unwrapped (about -3653 degrees).
+    let w = 2.0 * std::f64::consts::PI * 100.0;
+    let want = -((0.1 * w).atan() + 0.1 * w).to_degrees();
+    assert!((v["phase_deg"][49].as_f64().unwrap() - want).abs() < 1e-9);
+    let v = json(&["model", "(s+2)*exp(-0.5*s)/(s^2+3*s+2)"]);
+    assert_eq!(v["delays_s"], serde_json::json!([0.5]));
+    assert_eq!(v["num"], serde_json::json!([1.0, 2.0]));
+    assert_eq!(v["dc_gain"], 1.0);
+    assert_eq!(v["poles"].as_array().unwrap().len(), 2);
+    assert!(v["poles"][0]["re"].is_f64() && v["poles"][0]["im"].is_f64());
+    let v = json(&["model", "1/s"]);
+    assert!(v["dc_gain"].is_null());
+    let v = json(&["routh", "1 7 6 42 8 56"]);
+    assert_eq!(v["rhp_roots"], 0);
+    assert_eq!(v["stable"], false);
+    assert_eq!(v["imaginary_axis_roots"].as_array().unwrap().len(), 4);
+    assert!(v["rows"].is_array());
+    let v = json(&["sensitivity", "2*exp(-0.1*s)/(0.1*s+1)"]);
+    for k in ["ms", "ms_w_rad_s", "mt", "mt_w_rad_s"] {
+        assert!(v[k].is_f64(), "{k}");
+    }
+    let v = json(&["nyquist", "1/(s+1)", "--points", "10"]);
+    assert_eq!(v["re"].as_array().unwrap().len(), 10);
+    assert_eq!(v["stability"]["stable"], true);
+}
+
+/// Hostile inputs: each must exit with 2 (bad input) or 1 (cannot compute), print a message, and never panic.
+#[test]
+fn hostile_inputs_never_panic() {
+    let long = "(".repeat(100_000);
+    let deep = format!("{}s{}", "(".repeat(5000), ")".repeat(5000));
+    let many = "s*".repeat(3000) + "s";
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["margin", "exp(-0.1*s/(s+1)"],
+        vec!["margin", "exp(0.1*s)"],
+        vec!["margin", "1/(s-s)"],
+        vec!["margin", "1/0"],
+        vec!["margin", ""],
+        vec!["margin", "   "],
+        vec!["margin", "1e999"],
+        vec!["margin", "nan"],
+        vec!["margin", "inf*s"],
+        vec!["margin", "s+1"],
+        vec!["margin", "0"],
+        vec!["margin", "exp(-s^2)"],
+        vec!["margin", "exp(-s*(s+1))"],
+        vec!["margin", "exp(exp(-s))"],
+        vec!["margin", "s^0.5"],
+        vec!["margin", "s^1000"],
+        vec!["margin", "feedback(-1)"],
+        vec!["margin", "feedback(,)"],
+        vec!["margin", "feedback(1,2,3)"],
+        vec!["margin", "1/exp(-s)"],
+        vec!["margin", "1e308*1e308*s"],
+        vec!["margin", "€"],
+        vec!["margin", "s\u{7}"],
+        vec!["margin", &long],
+        vec!["margin", &deep],
+        vec!["margin", &many],
+        vec!["bode", "1/(s+1)", "--w-min", "-1"],
+        vec!["bode", "1/(s+1)", "--w-min", "10", "--w-max", "1"],
+        vec!["bode", "1/(s+1)", "--points", "0"],
+        vec!["bode", "1/(s+1)", "--w-min", "nan"],
+        vec!["routh", ""],
+        vec!["routh", "0 0 0"],
+        vec!["routh", "1 x 3"],
+        vec!["routh", "[1 2"],
+        vec!["routh", "1/(s+1)"],
+        vec!["routh", "1 nan 2"],
+        vec!["model", "exp(-1e400*s)"],
+        vec!["sensitivity", "s^2"],
+        vec!["nyquist", "s"],
+        vec!["nosuchcommand"],
+        vec!["margin"],
+    ];
+    for args in cases {
+        let (code, out, err) = seigyo(&args);
+        let shown: Vec<String> = args.iter().map(|a| a.chars().take(40).collect()).collect();
+        assert!(
+            code == 1 || code == 2,
+            "{shown:?}: exit {code}, stderr {err}"
+        );
+        assert!(!err.contains("panicked"), "{shown:?} panicked: {err}");
+        assert!(!err.trim().is_empty(), "{shown:?}: no message");
+        assert!(
+            out.trim().is_empty(),
+            "{shown:?}: stdout without --json: {out}"
+        );
+        // With --json, stdout holds exactly one error object.
+        let mut a = vec!["--json"];
+        a.extend(args.iter().copied());
+        let (code2, out2, err2) = seigyo(&a);
+        assert_eq!(code, code2, "{shown:?}");
+        assert!(!err2.contains("panicked"));
+        let v: serde_json::Value =
+            serde_json::from_str(out2.trim()).unwrap_or_else(|e| panic!("{shown:?}: {e}: {out2}"));
+        assert!(
+            v["error"]["message"].is_string() && v["error"]["kind"].is_string(),
+            "{shown:?}: {out2}"
+        );
+    }
+}
+
+/// Valid but extreme inputs: any exit code, never a panic, and a margin of (s+1)^-100 is still found.
+#[test]
+fn extreme_valid_inputs_do_not_panic() {
+    for e in [
+        "(s+1)^-100",
+        "1e-300/(s+1)",
+        "1e300/(s+1e-300)",
+        "exp(-1e6*s)/(s+1)",
+        "exp(-1e-9*s)/(s+1)^2",
+        "1/(s^2+1e-12*s+1)",
+    ] {
+        let (code, _, err) = seigyo(&["margin", e]);
+        assert!(code == 0 || code == 1 || code == 2, "{e}: {code}");
+        assert!(!err.contains("panicked"), "{e}: {err}");
+    }
+}
+
+#[test]
+fn specific_messages_and_codes() {
+    let (code, _, err) = seigyo(&["margin", "exp(-0.1*s/(s+1)"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("expected ')'") && err.contains("column 17"),
+        "{err}"
+    );
+    let (code, _, err) = seigyo(&["margin", "exp(0.1*s)"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("prediction"), "{err}");
+    let (code, _, err) = seigyo(&["margin", "s+1"]);
+    assert_eq!(
+        code, 1,
+        "an improper loop is a computation that cannot be done"
+    );
+    assert!(err.contains("improper"), "{err}");
+    let (code, out, _) = seigyo(&["help"]);
+    assert_eq!(code, 0);
+    for c in ["model", "bode", "nyquist", "margin", "sensitivity", "routh"] {
+        assert!(out.contains(c), "help lists {c}");
+    }
+}
