@@ -1,1 +1,53 @@
-fn main() {}
+//! Benchmarks of the foundation: margins of a 4th-order loop with dead time, and a 1000-point frequency
+//! response against the bare arithmetic it needs. Run: `cargo bench -p seigyo --bench core`.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use seigyo::C64;
+use seigyo::expr::parse;
+use seigyo::freq::{freqresp, logspace, margins};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    // 4th-order loop with dead time (a PI controller on a 3rd-order lag with 0.1 s delay).
+    let l = parse("0.8*(s+1)*exp(-0.1*s)/(s*(0.5*s+1)*(0.2*s+1)*(0.1*s+1))").unwrap();
+    c.bench_function("margin_4th_order_with_delay", |b| {
+        b.iter(|| margins(black_box(&l)).unwrap())
+    });
+    c.bench_function("nyquist_stability_4th_order_with_delay", |b| {
+        b.iter(|| seigyo::freq::nyquist_stability(black_box(&l)).unwrap())
+    });
+    let d = seigyo::Poly::new([0.01, 0.17, 0.8, 1.0, 0.0]);
+    c.bench_function("roots_degree_4", |b| {
+        b.iter(|| black_box(&d).roots().unwrap())
+    });
+    let r = parse("(2.125*s + 3.15)/(0.25*s^3 + 1.25*s^2 + s)").unwrap();
+    c.bench_function("margin_seed003_rational", |b| {
+        b.iter(|| margins(black_box(&r)).unwrap())
+    });
+
+    // 1000-point frequency response of a 4th-order model with delay...
+    let g = parse("(s+1)*exp(-0.1*s)/(s^4 + 2*s^3 + 3*s^2 + 4*s + 5)").unwrap();
+    let w = logspace(1e-2, 1e3, 1000);
+    c.bench_function("freqresp_1000_4th_order_delay", |b| {
+        b.iter(|| freqresp(black_box(&g), black_box(&w)))
+    });
+    // ... against the arithmetic it needs, hand-inlined: two Horner evaluations at jw, one sin_cos, one divide.
+    let num = [1.0, 1.0];
+    let den = [1.0, 2.0, 3.0, 4.0, 5.0];
+    c.bench_function("freqresp_1000_bare_arithmetic", |b| {
+        b.iter(|| {
+            let mut out = Vec::with_capacity(w.len());
+            for &wi in black_box(&w) {
+                let s = C64::new(0.0, wi);
+                let n = num.iter().fold(C64::new(0.0, 0.0), |a, &c| a * s + c);
+                let d = den.iter().fold(C64::new(0.0, 0.0), |a, &c| a * s + c);
+                let (sn, cs) = (0.1 * wi).sin_cos();
+                out.push(n * C64::new(cs, -sn) / d);
+            }
+            out
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

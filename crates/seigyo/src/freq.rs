@@ -305,7 +305,7 @@ pub fn nyquist(g: &Tf, w: &[f64]) -> Nyquist {
 /// Accumulates the continuous change of `arg f(s)` along the upper imaginary axis from `0` to `j w_end`,
 /// indented to the right (radius `rho`) around the points `j b` in `indent` (poles of `f` on the axis, `b >= 0`;
 /// `b = 0` gives a quarter circle starting on the positive real axis). Steps are chosen so that the principal
-/// increment stays below 0.25 rad, never longer than `max_step(w)`. Fails if `f` vanishes on the path.
+/// increment stays below 0.4 rad, never longer than `max_step(w)`. Fails if `f` vanishes on the path.
 fn accumulate_arg(
     f: &dyn Fn(C64) -> C64,
     indent: &[f64],
@@ -373,12 +373,12 @@ fn accumulate_arg(
                     "argument integration did not finish".into(),
                 ));
             }
-            let cap = if is_arc { span / 16.0 } else { max_step(t) };
+            let cap = if is_arc { span / 6.0 } else { max_step(t) };
             h = h.min(cap).min(t1 - t);
             let tn = t + h;
             let fn_ = f(at(tn));
             let d = (fn_ / ft).arg();
-            if !(fn_.norm() > 0.0) || !fn_.re.is_finite() || d.abs() > 0.25 {
+            if !(fn_.norm() > 0.0) || !fn_.re.is_finite() || d.abs() > 0.4 {
                 if h <= 1e-13 * (1.0 + t.abs()) {
                     return Err(Error::Numerical(format!(
                         "the function vanishes on the imaginary axis near s = {} (a closed-loop pole on the axis)",
@@ -448,7 +448,7 @@ fn radius_for_bound(m_terms: &[&Poly], d0: &Poly, delta: f64, r0: f64) -> Result
 /// Step cap for the argument integration: resolve rotation of the delays and of roots near the axis.
 fn step_cap(tau_max: f64, roots: &[C64], w_lo: f64) -> impl Fn(f64) -> f64 + '_ {
     move |w: f64| {
-        let mut h = 0.15 * w.max(w_lo);
+        let mut h = 0.4 * w.max(w_lo);
         if tau_max > 0.0 {
             h = h.min(0.2 / tau_max);
         }
@@ -585,9 +585,17 @@ pub fn nyquist_stability(l: &Tf) -> Result<NyquistStability> {
     let refs: Vec<&Poly> = m_terms.iter().collect();
     let w_end = radius_for_bound(&refs, d0, delta, w0)? * 1.5;
     let tau_max = l.delays().iter().cloned().fold(0.0, f64::max);
-    let w_lo = feats.iter().cloned().fold(f64::INFINITY, f64::min).min(1.0) * 1e-3;
+    let w_lo = feats.iter().cloned().fold(f64::INFINITY, f64::min).min(1.0) * 1e-2;
     let cap = step_cap(tau_max, &root_list, w_lo);
-    let f = |s: C64| C64::new(1.0, 0.0) + l.eval(s);
+    // On the axis itself the cheaper real-arithmetic evaluation of L(jw) is used.
+    let f = |s: C64| {
+        C64::new(1.0, 0.0)
+            + if s.re == 0.0 {
+                l.eval_jw(s.im)
+            } else {
+                l.eval(s)
+            }
+    };
     let excess = match rhp_excess(&f, &axis_poles, w_end, &cap) {
         Ok(k) => k,
         Err(e) => {

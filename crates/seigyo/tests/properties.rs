@@ -1,0 +1,96 @@
+//! Property tests of algebraic identities (proptest).
+
+use proptest::prelude::*;
+use seigyo::delay::QuasiPoly;
+use seigyo::ss::{DelaySs, StateSpace};
+use seigyo::{C64, Poly, Tf};
+
+/// A random stable-ish proper transfer function with an optional delay.
+fn tf_strategy() -> impl Strategy<Value = Tf> {
+    (
+        prop::collection::vec(-3.0f64..3.0, 1..3),
+        prop::collection::vec(0.2f64..3.0, 1..4),
+        prop_oneof![Just(0.0), 0.0f64..0.5],
+    )
+        .prop_filter_map("nonzero", |(num, den_roots, tau)| {
+            let roots: Vec<C64> = den_roots.iter().map(|r| C64::new(-r, 0.0)).collect();
+            let d = Poly::from_roots(&roots, 1.0);
+            let n = Poly::new(num);
+            if n.is_zero() || n.degree() > d.degree() {
+                return None;
+            }
+            Tf::with_delay(n, d, tau).ok()
+        })
+}
+
+fn close(a: C64, b: C64) -> bool {
+    (a - b).norm() <= 1e-9 * (1.0 + a.norm().max(b.norm()))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn series_and_parallel_are_associative(a in tf_strategy(), b in tf_strategy(), c in tf_strategy(), w in 0.01f64..50.0) {
+        let s1 = a.mul(&b).unwrap().mul(&c).unwrap();
+        let s2 = a.mul(&b.mul(&c).unwrap()).unwrap();
+        prop_assert!(close(s1.eval_jw(w), s2.eval_jw(w)));
+        let p1 = a.add(&b).unwrap().add(&c).unwrap();
+        let p2 = a.add(&b.add(&c).unwrap()).unwrap();
+        prop_assert!(close(p1.eval_jw(w), p2.eval_jw(w)));
+        prop_assert!(close(p1.eval_jw(w), a.eval_jw(w) + b.eval_jw(w) + c.eval_jw(w)));
+    }
+
+    #[test]
+    fn feedback_identity(g in tf_strategy(), h in tf_strategy(), w in 0.01f64..50.0) {
+        let Ok(cl) = g.feedback(&h) else { return Ok(()) };
+        let (gv, hv) = (g.eval_jw(w), h.eval_jw(w));
+        let want = gv / (1.0 + gv * hv);
+        prop_assume!((1.0 + gv * hv).norm() > 1e-6);
+        prop_assert!(close(cl.eval_jw(w), want), "{} vs {}", cl.eval_jw(w), want);
+        // The LFT (internal-delay) realization gives the same response.
+        let lft = DelaySs::from_tf(&cl).unwrap();
+        prop_assert!(close(lft.eval_jw(w), want));
+    }
+
+    #[test]
+    fn tf_ss_tf_round_trip(num in prop::collection::vec(-3.0f64..3.0, 1..4), den_roots in prop::collection::vec(0.1f64..5.0, 3..5), w in 0.01f64..100.0) {
+        let roots: Vec<C64> = den_roots.iter().map(|r| C64::new(-r, 0.0)).collect();
+        let d = Poly::from_roots(&roots, 2.0);
+        let n = Poly::new(num);
+        prop_assume!(!n.is_zero());
+        let g = Tf::rational(n, d).unwrap();
+        let ss = StateSpace::from_polys(g.num().as_poly().as_ref().unwrap(), g.den().as_poly().as_ref().unwrap()).unwrap();
+        let back = ss.to_tf(0, 0).unwrap();
+        prop_assert!(close(g.eval_jw(w), back.eval_jw(w)), "{} vs {}", g.eval_jw(w), back.eval_jw(w));
+    }
+
+    #[test]
+    fn quasi_polynomial_product_evaluates_as_product(a in prop::collection::vec(-2.0f64..2.0, 1..4), b in prop::collection::vec(-2.0f64..2.0, 1..4), t1 in 0.0f64..1.0, t2 in 0.0f64..1.0, re in -1.0f64..1.0, im in -10.0f64..10.0) {
+        let p = QuasiPoly::from_terms(vec![(0.0, Poly::new(a.clone())), (t1, Poly::new(b.clone()))]);
+        let q = QuasiPoly::from_terms(vec![(t2, Poly::new(b)), (0.0, Poly::new(a))]);
+        let s = C64::new(re, im);
+        let prod = (&p * &q).eval(s);
+        prop_assert!(close(prod, p.eval(s) * q.eval(s)));
+    }
+
+    #[test]
+    fn roots_rebuild_the_polynomial(c in prop::collection::vec(-5.0f64..5.0, 2..9)) {
+        let p = Poly::new(c);
+        prop_assume!(p.degree() >= 1 && p.leading().abs() > 1e-3);
+        let r = p.roots().unwrap();
+        prop_assert_eq!(r.len(), p.degree());
+        let q = Poly::from_roots(&r, p.leading());
+        let scale = p.norm_inf();
+        for k in 0..=p.degree() {
+            prop_assert!((p.coeff(k) - q.coeff(k)).abs() <= 1e-8 * scale * (1.0 + r.iter().map(|z| z.norm()).fold(0.0, f64::max)).powi(p.degree() as i32));
+        }
+    }
+
+    /// The parser never panics on arbitrary text (a cheap stand-in for the fuzz target in CI).
+    #[test]
+    fn parser_never_panics(s in "[-+*/^()., 0-9esxpfdbackfeedbackexp]{0,40}") {
+        let _ = seigyo::expr::parse(&s);
+        let _ = seigyo::expr::parse_poly(&s);
+    }
+}
