@@ -485,6 +485,11 @@ pub struct NyquistStability {
 /// imaginary-axis poles. With a delay and `|L(j inf)| >= 1` the closed loop is of neutral type with an
 /// essential spectrum on or right of the axis: unstable whatever the count (Hale & Verduyn Lunel 1993, §9.1).
 pub fn nyquist_stability(l: &Tf) -> Result<NyquistStability> {
+    nyquist_stability_with(l, None)
+}
+
+/// [`nyquist_stability`] reusing a factorisation the caller already has.
+fn nyquist_stability_with(l: &Tf, pre: Option<&Factored>) -> Result<NyquistStability> {
     if !l.is_proper() {
         return Err(Error::Unsupported(format!(
             "the loop {l} is improper (more zeros than poles): the Nyquist criterion needs a proper loop"
@@ -506,7 +511,10 @@ pub fn nyquist_stability(l: &Tf) -> Result<NyquistStability> {
     // Open-loop poles.
     let (p_rhp, axis_poles, root_list) = match l.den().as_poly() {
         Some(d) => {
-            let r = d.roots()?;
+            let r = match pre {
+                Some(f) => f.poles.clone(),
+                None => d.roots()?,
+            };
             let tol = |z: &C64| 1e-9 * z.norm().max(1.0);
             let p = r.iter().filter(|z| z.re > tol(z)).count() as i64;
             let mut ax: Vec<f64> = r
@@ -576,7 +584,17 @@ pub fn nyquist_stability(l: &Tf) -> Result<NyquistStability> {
         };
         m_terms.push(q);
     }
-    let feats = feature_frequencies(l);
+    let feats: Vec<f64> = match pre {
+        Some(f) => f
+            .zeros
+            .iter()
+            .chain(f.poles.iter())
+            .map(|z| z.norm())
+            .filter(|m| *m > 0.0)
+            .chain(l.delays().iter().map(|t| 1.0 / t))
+            .collect(),
+        None => feature_frequencies(l),
+    };
     let w0 = feats.iter().cloned().fold(1.0, f64::max);
     // Internal delays: the delayed denominator terms perturb D0 too.
     for (_, p) in &l.den().terms()[1..] {
@@ -778,9 +796,10 @@ pub fn margins(l: &Tf) -> Result<Margins> {
             "the loop gain is zero: no margins".into(),
         ));
     }
-    let nyq = nyquist_stability(l)?;
+    let factored = Factored::new(l)?;
+    let nyq = nyquist_stability_with(l, factored.as_ref())?;
     let mut warnings = Vec::new();
-    let (gain_w, phase_w, bound, method) = match Factored::new(l)? {
+    let (gain_w, phase_w, bound, method) = match factored {
         Some(fac) => {
             let (n, d, _) = l
                 .as_rational_delay()
@@ -853,7 +872,7 @@ pub fn margins(l: &Tf) -> Result<Margins> {
     };
     let max_beyond = bound.map(|b| {
         let mut m: f64 = 0.0;
-        for w in logspace(b, b * 1e3, 61) {
+        for w in logspace(b, b * 1e3, 31) {
             m = m.max(l.eval_jw(w).norm());
         }
         m
