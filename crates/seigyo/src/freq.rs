@@ -349,7 +349,7 @@ fn accumulate_arg(
         };
         let mut t = t0;
         let mut ft = f(at(t));
-        if !(ft.norm() > 0.0) || !ft.re.is_finite() {
+        if !(ft.norm_sqr() > 0.0) || !ft.re.is_finite() {
             return Err(Error::Numerical(format!(
                 "the function vanishes or is singular at s = {}",
                 at(t)
@@ -377,8 +377,9 @@ fn accumulate_arg(
             h = h.min(cap).min(t1 - t);
             let tn = t + h;
             let fn_ = f(at(tn));
-            let d = (fn_ / ft).arg();
-            if !(fn_.norm() > 0.0) || !fn_.re.is_finite() || d.abs() > 0.4 {
+            // arg(f_new / f_old) without the division (no hypot): arg(f_new * conj(f_old)).
+            let d = (fn_ * ft.conj()).arg();
+            if !(fn_.norm_sqr() > 0.0) || !fn_.re.is_finite() || d.abs() > 0.4 {
                 if h <= 1e-13 * (1.0 + t.abs()) {
                     return Err(Error::Numerical(format!(
                         "the function vanishes on the imaginary axis near s = {} (a closed-loop pole on the axis)",
@@ -453,6 +454,11 @@ fn step_cap(tau_max: f64, roots: &[C64], w_lo: f64) -> impl Fn(f64) -> f64 + '_ 
             h = h.min(0.2 / tau_max);
         }
         for z in roots {
+            // A root at the origin is indented around; beyond the indentation its rotation, 1/w per unit w,
+            // is already resolved by the relative cap above.
+            if z.norm() == 0.0 {
+                continue;
+            }
             let a = z.re.abs().max(1e-6 * z.norm().max(w_lo));
             let d = (w - z.im.abs()).abs().max(a);
             h = h.min(0.2 * d);
@@ -753,29 +759,54 @@ pub struct Margins {
     pub warnings: Vec<String>,
 }
 
-/// Bisection refinement of a root of `f` bracketed in `[a, b]` (`f(a)`, `f(b)` of opposite signs).
+/// Refines a root of `f` bracketed in `[a, b]` (`f(a)`, `f(b)` of opposite signs) by the Illinois variant
+/// of regula falsi (Dowell & Jarratt, BIT 11, 1971): superlinear, and it never leaves the bracket. Falls back
+/// to bisection steps when the interpolation stalls; stops at a bracket of a few ulps.
 fn bisect(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
     let mut fa = f(a);
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if m <= a || m >= b {
+    let mut fb = f(b);
+    if fa == 0.0 {
+        return a;
+    }
+    if fb == 0.0 {
+        return b;
+    }
+    let mut side = 0i32;
+    for it in 0..200 {
+        let width = b - a;
+        if width <= 4.0 * f64::EPSILON * a.abs().max(b.abs()) {
             break;
+        }
+        // Every 8th step is a bisection, which bounds the worst case.
+        let mut m = if it % 8 == 7 {
+            0.5 * (a + b)
+        } else {
+            (a * fb - b * fa) / (fb - fa)
+        };
+        if !(m > a && m < b) {
+            m = 0.5 * (a + b);
         }
         let fm = f(m);
         if fm == 0.0 {
             return m;
         }
-        if (fm > 0.0) == (fa > 0.0) {
+        if (fm > 0.0) == (fb > 0.0) {
+            b = m;
+            fb = fm;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        } else {
             a = m;
             fa = fm;
-        } else {
-            b = m;
-        }
-        if (b - a) <= 4.0 * f64::EPSILON * b.abs() {
-            break;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
         }
     }
-    0.5 * (a + b)
+    if fa.abs() < fb.abs() { a } else { b }
 }
 
 /// Margins of the loop `l` (see [`Margins`]). Needs a proper loop.
