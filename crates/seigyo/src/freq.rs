@@ -501,6 +501,9 @@ fn nyquist_stability_with(l: &Tf, pre: Option<&Factored>) -> Result<NyquistStabi
             "the loop {l} is improper (more zeros than poles): the Nyquist criterion needs a proper loop"
         )));
     }
+    if l.den().as_poly().is_none() {
+        return nyquist_internal_delays(l);
+    }
     let d0 = &l.den().terms()[0].1;
     let n0 = d0.degree();
     // |L(j inf)|: the direct feedthrough of the loop (principal-degree terms).
@@ -511,7 +514,6 @@ fn nyquist_stability_with(l: &Tf, pre: Option<&Factored>) -> Result<NyquistStabi
         .filter(|(_, p)| p.degree() == n0 && !p.is_zero())
         .map(|(t, p)| (*t, p.leading() / d0.leading()))
         .collect();
-    let den_neutral: Vec<(f64, f64)> = l.den().neutral_coefficients();
     let delayed = !l.delays().is_empty();
     let l_inf_bound: f64 = lead_ratio.iter().map(|x| x.1.abs()).sum::<f64>();
     // Open-loop poles.
@@ -533,8 +535,9 @@ fn nyquist_stability_with(l: &Tf, pre: Option<&Factored>) -> Result<NyquistStabi
             (p, ax, r)
         }
         None => {
-            let p = rhp_zeros_quasi(l.den())?;
-            (p, Vec::new(), d0.roots()?)
+            return Err(Error::Numerical(
+                "internal: delayed denominator on the polynomial path".into(),
+            ));
         }
     };
     let mut reason = None;
@@ -548,7 +551,6 @@ fn nyquist_stability_with(l: &Tf, pre: Option<&Factored>) -> Result<NyquistStabi
     } else {
         0.0
     };
-    let _ = den_neutral;
     if delayed && neutral_radius >= 1.0 {
         reason = Some(format!(
             "the closed loop is of neutral type and its difference operator has spectral radius bound {neutral_radius:.4} >= 1: infinitely many roots approach or cross the imaginary axis"
@@ -602,10 +604,6 @@ fn nyquist_stability_with(l: &Tf, pre: Option<&Factored>) -> Result<NyquistStabi
         None => feature_frequencies(l),
     };
     let w0 = feats.iter().cloned().fold(1.0, f64::max);
-    // Internal delays: the delayed denominator terms perturb D0 too.
-    for (_, p) in &l.den().terms()[1..] {
-        m_terms.push(p.scale(1.0 + l_inf_bound));
-    }
     let refs: Vec<&Poly> = m_terms.iter().collect();
     let w_end = radius_for_bound(&refs, d0, delta, w0)? * 1.5;
     let tau_max = l.delays().iter().cloned().fold(0.0, f64::max);
@@ -643,6 +641,42 @@ fn nyquist_stability_with(l: &Tf, pre: Option<&Factored>) -> Result<NyquistStabi
         stable,
         reason,
     })
+}
+
+/// The Nyquist count for a loop whose denominator has delays (an internal delay in the open loop):
+/// `1 + L = (D + N)/D`, so the encirclements of `-1` are `N = Z - P` with `Z` and `P` the right-half-plane
+/// zeros of the quasi-polynomials `D + N` and `D`, each counted by the argument principle
+/// ([`rhp_zeros_quasi`]).
+fn nyquist_internal_delays(l: &Tf) -> Result<NyquistStability> {
+    let unstable = |p: i64, why: String| NyquistStability {
+        open_loop_rhp_poles: p,
+        open_loop_imaginary_poles_rad_s: Vec::new(),
+        encirclements_cw: 0,
+        closed_loop_rhp_poles: None,
+        stable: false,
+        reason: Some(why),
+    };
+    let p = match rhp_zeros_quasi(l.den()) {
+        Ok(p) => p,
+        Err(e) => {
+            return Ok(unstable(
+                0,
+                format!("the open loop's poles cannot be counted: {e}"),
+            ));
+        }
+    };
+    let cl = l.den() + l.num();
+    match rhp_zeros_quasi(&cl) {
+        Ok(z) => Ok(NyquistStability {
+            open_loop_rhp_poles: p,
+            open_loop_imaginary_poles_rad_s: Vec::new(),
+            encirclements_cw: z - p,
+            closed_loop_rhp_poles: Some(z),
+            stable: z == 0,
+            reason: None,
+        }),
+        Err(e) => Ok(unstable(p, format!("not asymptotically stable: {e}"))),
+    }
 }
 
 /// Number of zeros of a quasi-polynomial in the open right half-plane, by the argument principle on

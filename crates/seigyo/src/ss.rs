@@ -113,6 +113,40 @@ impl StateSpace {
         Self::from_polys(&n, &d)
     }
 
+    /// A minimal realization of a transfer matrix `G[i][j]` (rational, proper): each entry realized alone,
+    /// placed block-diagonally with its input column and output row, then reduced by [`StateSpace::minreal`]
+    /// to the McMillan degree.
+    pub fn from_tf_matrix(g: &[Vec<Tf>]) -> Result<Self> {
+        let p = g.len();
+        let m = g.first().map(|r| r.len()).unwrap_or(0);
+        if p == 0 || m == 0 || g.iter().any(|r| r.len() != m) {
+            return Err(Error::InvalidInput(
+                "a transfer matrix needs equal, nonempty rows".into(),
+            ));
+        }
+        let mut acc: Option<StateSpace> = None;
+        for (i, row) in g.iter().enumerate() {
+            for (j, gij) in row.iter().enumerate() {
+                let e = StateSpace::from_tf(gij)?;
+                let n = e.nstates();
+                let b = Mat::from_fn(n, m, |r, c| if c == j { e.b[(r, 0)] } else { 0.0 });
+                let c = Mat::from_fn(p, n, |r, k| if r == i { e.c[(0, k)] } else { 0.0 });
+                let d = Mat::from_fn(
+                    p,
+                    m,
+                    |r, c| if r == i && c == j { e.d[(0, 0)] } else { 0.0 },
+                );
+                let blk = StateSpace::new(e.a.clone(), b, c, d)?;
+                acc = Some(match acc {
+                    None => blk,
+                    Some(a) => a.parallel(&blk)?,
+                });
+            }
+        }
+        acc.ok_or_else(|| Error::InvalidInput("empty transfer matrix".into()))?
+            .minreal()
+    }
+
     /// Controllable canonical form of `num/den` (proper): companion `A` with the last row `-a_i`.
     pub fn from_polys(num: &Poly, den: &Poly) -> Result<Self> {
         if den.is_zero() {
@@ -602,6 +636,27 @@ mod tests {
         let g = StateSpace::from_tf(&parse("1/(s^2+s+1)").unwrap()).unwrap();
         let pp = g.parallel(&g).unwrap();
         assert_eq!(pp.minreal().unwrap().nstates(), 2);
+    }
+
+    #[test]
+    fn transfer_matrix_realization_has_the_mcmillan_degree() {
+        // G = [[1/(s+1), 1/(s+1)], [1/(s+2), 2/(s+1)]]: residues at -1 [[1,1],[0,2]] (rank 2), at -2
+        // [[0,0],[1,0]] (rank 1): McMillan degree 3.
+        let e = |x: &str| parse(x).unwrap();
+        let g = vec![
+            vec![e("1/(s+1)"), e("1/(s+1)")],
+            vec![e("1/(s+2)"), e("2/(s+1)")],
+        ];
+        let ss = StateSpace::from_tf_matrix(&g).unwrap();
+        assert_eq!(ss.nstates(), 3);
+        for w in [0.1, 1.0, 7.0] {
+            let h = ss.eval_jw(w);
+            for i in 0..2 {
+                for j in 0..2 {
+                    assert!((h[(i, j)] - g[i][j].eval_jw(w)).norm() < 1e-10);
+                }
+            }
+        }
     }
 
     #[test]

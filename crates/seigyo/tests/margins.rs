@@ -312,3 +312,23 @@ fn unstable_plant_with_delay_stability_interval() {
         assert_eq!(ny.stable, want, "K={k}, Kmax={kmax}");
     }
 }
+
+/// A loop with an internal delay (a Smith-predictor-like inner loop inside the open loop): the Nyquist count
+/// `N = Z - P` from the quasi-polynomials agrees with a direct count on the closed loop written out by hand.
+#[test]
+fn nyquist_with_internal_delay_in_the_open_loop() {
+    // L = C G with G = feedback(exp(-0.2 s)/(s+1), 0.5): D = s + 1 + 0.5 e^{-0.2 s}, N = e^{-0.2 s}.
+    for (k, stable) in [(0.5, true), (1.0, true), (20.0, false)] {
+        let l = parse(&format!("{k}*feedback(exp(-0.2*s)/(s+1), 0.5)")).unwrap();
+        assert!(l.has_internal_delays());
+        let ny = nyquist_stability(&l).unwrap();
+        assert_eq!(ny.open_loop_rhp_poles, 0);
+        // Closed loop of L: s + 1 + (0.5 + k) e^{-0.2 s} = 0, a first-order-plus-delay P loop with gain 0.5 + k:
+        // stable iff 0.5 + k < sqrt(y^2 + a^2)/L-scaled (seed 002 eq. 16 with L = 0.2: a = 0.2, K = 0.2 (0.5 + k)).
+        let a = 0.2;
+        let y1 = root(|y| a * y.sin() + y * y.cos(), PI / 2.0, PI);
+        let kmax = (y1 * y1 + a * a).sqrt() / 0.2;
+        assert_eq!(0.5 + k < kmax, stable);
+        assert_eq!(ny.stable, stable, "k={k}");
+    }
+}
