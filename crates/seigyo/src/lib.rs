@@ -33,6 +33,7 @@ pub mod routh;
 pub mod serde_util;
 pub mod ss;
 pub mod tf;
+pub mod time;
 
 pub use error::{Error, Result};
 pub use linalg::C64;

@@ -92,6 +92,48 @@ pub fn solve_complex(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Mat<C64> {
     a.partial_piv_lu().solve(b)
 }
 
+/// Matrix exponential `e^A` by scaling and squaring with the [7/7] Padé approximant (Higham, SIAM J. Matrix
+/// Anal. Appl. 26, 2005: for `||A/2^s||_1 <= 0.95` the [7/7] approximant is accurate to double precision).
+/// Hand-written because faer 0.24 has no matrix exponential.
+pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    use faer::linalg::solvers::Solve;
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(Error::InvalidInput("expm needs a square matrix".into()));
+    }
+    let norm1 = (0..n)
+        .map(|j| (0..n).map(|i| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    if !norm1.is_finite() {
+        return Err(Error::InvalidInput("expm: non-finite matrix".into()));
+    }
+    const THETA7: f64 = 0.95;
+    let s = if norm1 > THETA7 { (norm1 / THETA7).log2().ceil() as i32 } else { 0 };
+    if s > 1000 {
+        return Err(Error::Numerical("expm: the matrix norm is too large".into()));
+    }
+    let scale = 0.5f64.powi(s);
+    let x = Mat::from_fn(n, n, |i, j| a[(i, j)] * scale);
+    let b = [17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0];
+    let eye = Mat::<f64>::identity(n, n);
+    let x2 = &x * &x;
+    let x4 = &x2 * &x2;
+    let x6 = &x4 * &x2;
+    let inner = &x6 * b[7] + &x4 * b[5] + &x2 * b[3] + &eye * b[1];
+    let u = &x * &inner;
+    let v = &x6 * b[6] + &x4 * b[4] + &x2 * b[2] + &eye * b[0];
+    let p = &v + &u;
+    let q = &v - &u;
+    let mut r = q.partial_piv_lu().solve(&p);
+    for _ in 0..s {
+        r = &r * &r;
+    }
+    if r.col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
+        return Err(Error::Numerical("expm overflowed".into()));
+    }
+    Ok(r)
+}
+
 /// Parlett–Reinsch balancing of a dense row-major `n × n` matrix in place, by powers of two.
 pub fn balance(a: &mut [f64], n: usize) {
     const RADIX: f64 = 2.0;
@@ -361,6 +403,24 @@ mod tests {
                 assert!((sum_ours.re - trace).abs() < 1e-10 * (1.0 + trace.abs()));
             }
         }
+    }
+
+    /// e^A for a rotation generator and a Jordan block, against closed forms.
+    #[test]
+    fn expm_closed_forms() {
+        let t: f64 = 7.3;
+        let a = Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 1) => -t,
+            (1, 0) => t,
+            _ => 0.0,
+        });
+        let e = expm(a.as_ref()).unwrap();
+        assert!((e[(0, 0)] - t.cos()).abs() < 1e-13 && (e[(1, 0)] - t.sin()).abs() < 1e-13);
+        // Jordan block [[l, 1], [0, l]]: e^l [[1, 1], [0, 1]]
+        let l: f64 = -3.0;
+        let j = Mat::from_fn(2, 2, |i, k| if i == k { l } else if k == i + 1 { 1.0 } else { 0.0 });
+        let e = expm(j.as_ref()).unwrap();
+        assert!((e[(0, 1)] - l.exp()).abs() < 1e-15 && (e[(0, 0)] - l.exp()).abs() < 1e-15);
     }
 
     #[test]
