@@ -32,6 +32,7 @@ pub mod poly;
 pub mod routh;
 pub mod serde_util;
 pub mod ss;
+pub mod stability;
 pub mod tf;
 pub mod time;
 

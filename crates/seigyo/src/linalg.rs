@@ -108,13 +108,21 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
         return Err(Error::InvalidInput("expm: non-finite matrix".into()));
     }
     const THETA7: f64 = 0.95;
-    let s = if norm1 > THETA7 { (norm1 / THETA7).log2().ceil() as i32 } else { 0 };
+    let s = if norm1 > THETA7 {
+        (norm1 / THETA7).log2().ceil() as i32
+    } else {
+        0
+    };
     if s > 1000 {
-        return Err(Error::Numerical("expm: the matrix norm is too large".into()));
+        return Err(Error::Numerical(
+            "expm: the matrix norm is too large".into(),
+        ));
     }
     let scale = 0.5f64.powi(s);
     let x = Mat::from_fn(n, n, |i, j| a[(i, j)] * scale);
-    let b = [17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0];
+    let b = [
+        17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0,
+    ];
     let eye = Mat::<f64>::identity(n, n);
     let x2 = &x * &x;
     let x4 = &x2 * &x2;
@@ -418,7 +426,15 @@ mod tests {
         assert!((e[(0, 0)] - t.cos()).abs() < 1e-13 && (e[(1, 0)] - t.sin()).abs() < 1e-13);
         // Jordan block [[l, 1], [0, l]]: e^l [[1, 1], [0, 1]]
         let l: f64 = -3.0;
-        let j = Mat::from_fn(2, 2, |i, k| if i == k { l } else if k == i + 1 { 1.0 } else { 0.0 });
+        let j = Mat::from_fn(2, 2, |i, k| {
+            if i == k {
+                l
+            } else if k == i + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        });
         let e = expm(j.as_ref()).unwrap();
         assert!((e[(0, 1)] - l.exp()).abs() < 1e-15 && (e[(0, 0)] - l.exp()).abs() < 1e-15);
     }

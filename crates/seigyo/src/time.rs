@@ -95,7 +95,10 @@ impl Response {
         if d.t.len() < 2 || t <= d.t[0] {
             return self.y.first().copied().unwrap_or(0.0);
         }
-        let k = d.t.partition_point(|&x| x <= t).saturating_sub(1).min(d.yc.len() - 1);
+        let k =
+            d.t.partition_point(|&x| x <= t)
+                .saturating_sub(1)
+                .min(d.yc.len() - 1);
         let h = d.t[k + 1] - d.t[k];
         let s = ((t - d.t[k]) / h).clamp(0.0, 1.0);
         let c = d.yc[k];
@@ -154,7 +157,16 @@ impl Sys {
             }
             v
         };
-        Sys { n, ni, nd: ni - 1, a: flat(&p.a), b: flat(&p.b), c: flat(&p.c), d: flat(&p.d), tau: ss.tau.clone() }
+        Sys {
+            n,
+            ni,
+            nd: ni - 1,
+            a: flat(&p.a),
+            b: flat(&p.b),
+            c: flat(&p.c),
+            d: flat(&p.d),
+            tau: ss.tau.clone(),
+        }
     }
 
     fn stepper(&self, h: f64) -> Result<Stepper> {
@@ -248,10 +260,17 @@ fn breakpoints(tau: &[f64], horizon: f64, neutral: bool) -> Vec<f64> {
 /// most `h_max` (and at most the smallest delay).
 pub fn simulate(g: &Tf, input: &Input<'_>, t_out: &[f64], h_max: Option<f64>) -> Result<Response> {
     if t_out.len() < 2 {
-        return Err(Error::InvalidInput("a simulation needs at least two output times".into()));
+        return Err(Error::InvalidInput(
+            "a simulation needs at least two output times".into(),
+        ));
     }
-    if t_out.iter().any(|t| !t.is_finite()) || t_out.windows(2).any(|w| w[1] <= w[0]) || t_out[0] < 0.0 {
-        return Err(Error::InvalidInput("output times must be finite, nonnegative and increasing".into()));
+    if t_out.iter().any(|t| !t.is_finite())
+        || t_out.windows(2).any(|w| w[1] <= w[0])
+        || t_out[0] < 0.0
+    {
+        return Err(Error::InvalidInput(
+            "output times must be finite, nonnegative and increasing".into(),
+        ));
     }
     if !g.is_proper() {
         return Err(Error::Unsupported(format!(
@@ -264,7 +283,12 @@ pub fn simulate(g: &Tf, input: &Input<'_>, t_out: &[f64], h_max: Option<f64>) ->
     if !(horizon > 0.0) {
         return Err(Error::InvalidInput("the horizon must be positive".into()));
     }
-    let tau_min = sys.tau.iter().cloned().filter(|t| *t > 0.0).fold(f64::INFINITY, f64::min);
+    let tau_min = sys
+        .tau
+        .iter()
+        .cloned()
+        .filter(|t| *t > 0.0)
+        .fold(f64::INFINITY, f64::min);
     let mut hmax = h_max.unwrap_or(horizon / 2000.0).min(horizon / 50.0);
     if tau_min.is_finite() {
         hmax = hmax.min(tau_min);
@@ -281,7 +305,9 @@ pub fn simulate(g: &Tf, input: &Input<'_>, t_out: &[f64], h_max: Option<f64>) ->
         nodes.extend(t.iter().cloned().filter(|x| *x > 0.0 && *x < horizon));
     }
     nodes.sort_by(f64::total_cmp);
-    nodes.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * a.abs().max(1e-300) || (*a - *b).abs() <= 1e-13 * horizon);
+    nodes.dedup_by(|a, b| {
+        (*a - *b).abs() <= 1e-12 * a.abs().max(1e-300) || (*a - *b).abs() <= 1e-13 * horizon
+    });
     // Subdivide long intervals.
     let mut grid = Vec::with_capacity(nodes.len());
     for w in nodes.windows(2) {
@@ -433,7 +459,9 @@ pub fn simulate(g: &Tf, input: &Input<'_>, t_out: &[f64], h_max: Option<f64>) ->
                 s * s * (3.0 - 2.0 * s),
                 s * s * (s - 1.0),
             );
-            (0..n).map(|q| h00 * x[q] + h10 * h * dx0[q] + h01 * x1[q] + h11 * h * dx1[q]).collect()
+            (0..n)
+                .map(|q| h00 * x[q] + h10 * h * dx0[q] + h01 * x1[q] + h11 * h * dx1[q])
+                .collect()
         };
         let y0 = yv(&x, 0);
         let ya = yv(&hermite(1.0 / 3.0), 1);
@@ -442,9 +470,19 @@ pub fn simulate(g: &Tf, input: &Input<'_>, t_out: &[f64], h_max: Option<f64>) ->
         y_nodes.push(y0);
         yc.push(cubic([y0, ya, yb, y1]));
         if !x1.iter().all(|v| v.is_finite()) {
-            return Err(Error::Numerical(format!("the response overflowed at t = {t0:.6e} s (an unstable model)")));
+            return Err(Error::Numerical(format!(
+                "the response overflowed at t = {t0:.6e} s (an unstable model)"
+            )));
         }
-        recs.push(StepRec { t0, h, x0: x.clone(), x1: x1.clone(), dx0, dx1, wc: coef[1..].to_vec() });
+        recs.push(StepRec {
+            t0,
+            h,
+            x0: x.clone(),
+            x1: x1.clone(),
+            dx0,
+            dx1,
+            wc: coef[1..].to_vec(),
+        });
         x = x1;
     }
     // The last sample is a right limit too: a jump re-emitted exactly at the horizon is included.
@@ -456,7 +494,8 @@ pub fn simulate(g: &Tf, input: &Input<'_>, t_out: &[f64], h_max: Option<f64>) ->
         }
         for ch in 0..nd {
             if sys.d[1 + ch] != 0.0 {
-                y_end += sys.d[1 + ch] * lookup(&recs, &mut cursors[ch * 4], ch, t_end - sys.tau[ch], false);
+                y_end += sys.d[1 + ch]
+                    * lookup(&recs, &mut cursors[ch * 4], ch, t_end - sys.tau[ch], false);
             }
         }
         y_nodes.push(y_end);
@@ -482,7 +521,9 @@ pub fn simulate(g: &Tf, input: &Input<'_>, t_out: &[f64], h_max: Option<f64>) ->
 
 /// `n` equally spaced times from 0 to `horizon`.
 pub fn time_grid(horizon: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|i| horizon * i as f64 / (n - 1) as f64).collect()
+    (0..n)
+        .map(|i| horizon * i as f64 / (n - 1) as f64)
+        .collect()
 }
 
 /// Unit step response on `n` points up to `horizon`.
@@ -506,10 +547,14 @@ pub fn impulse(g: &Tf, horizon: f64, n: usize) -> Result<Response> {
 
 fn check_horizon(horizon: f64, n: usize) -> Result<()> {
     if !(horizon.is_finite() && horizon > 0.0) {
-        return Err(Error::InvalidInput(format!("the horizon must be a positive time, got {horizon}")));
+        return Err(Error::InvalidInput(format!(
+            "the horizon must be a positive time, got {horizon}"
+        )));
     }
     if !(2..=10_000_000).contains(&n) {
-        return Err(Error::InvalidInput(format!("the number of points must be between 2 and 1e7, got {n}")));
+        return Err(Error::InvalidInput(format!(
+            "the number of points must be between 2 and 1e7, got {n}"
+        )));
     }
     Ok(())
 }
@@ -526,8 +571,15 @@ mod tests {
         let g = parse(&format!("{k}*exp(-{l}*s)/({tt}*s+1)")).unwrap();
         let r = step(&g, 5.0, 1001).unwrap();
         for (t, y) in r.t.iter().zip(r.y.iter()) {
-            let want = if *t < l { 0.0 } else { k * (1.0 - (-(t - l) / tt).exp()) };
-            assert!((y - want).abs() <= 1e-6 * want.abs().max(1e-3), "t={t}: {y} vs {want}");
+            let want = if *t < l {
+                0.0
+            } else {
+                k * (1.0 - (-(t - l) / tt).exp())
+            };
+            assert!(
+                (y - want).abs() <= 1e-6 * want.abs().max(1e-3),
+                "t={t}: {y} vs {want}"
+            );
         }
     }
 }

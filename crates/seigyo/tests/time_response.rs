@@ -6,7 +6,7 @@
 //! term's delay (a finite sum on any bounded horizon). This is the method of steps written in closed form.
 
 use seigyo::expr::parse;
-use seigyo::time::{step, Response};
+use seigyo::time::{Response, step};
 
 fn erlang_cdf(m: usize, x: f64) -> f64 {
     if x < 0.0 {
@@ -87,7 +87,9 @@ fn p_control_of_foptd_over_several_delay_intervals() {
 fn neutral_loop_with_propagating_jumps() {
     let g = parse("feedback(0.5*(s+2)/(s+1)*exp(-0.3*s))").unwrap();
     let r = step(&g, 3.0, 301).unwrap();
-    let binom = |n: usize, k: usize| -> f64 { (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64) };
+    let binom = |n: usize, k: usize| -> f64 {
+        (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
+    };
     check(
         &r,
         |t| {
@@ -120,12 +122,23 @@ fn several_delays() {
     let r = step(&g, 6.0, 777).unwrap();
     check(
         &r,
-        |t| (0..40).map(|k| (-0.5f64).powi(k) * erlang_cdf(k as usize + 1, t - 0.3 * (k + 1) as f64 - 0.2 * k as f64)).sum(),
+        |t| {
+            (0..40)
+                .map(|k| {
+                    (-0.5f64).powi(k)
+                        * erlang_cdf(k as usize + 1, t - 0.3 * (k + 1) as f64 - 0.2 * k as f64)
+                })
+                .sum()
+        },
         1e-6,
     );
     let g = parse("exp(-0.3*s)/(s+1) + 0.5*exp(-0.7*s)/(s+2)").unwrap();
     let r = step(&g, 4.0, 333).unwrap();
-    check(&r, |t| erlang_cdf(1, t - 0.3) + 0.25 * erlang_cdf(1, 2.0 * (t - 0.7)), 1e-6);
+    check(
+        &r,
+        |t| erlang_cdf(1, t - 0.3) + 0.25 * erlang_cdf(1, 2.0 * (t - 0.7)),
+        1e-6,
+    );
 }
 
 /// The output grid does not have to align with the delays, and the dense interpolant between samples is as
@@ -136,14 +149,24 @@ fn dense_output_between_samples() {
     let r = step(&g, 2.0, 37).unwrap();
     for i in 0..200 {
         let t = 2.0 * i as f64 / 199.0;
-        let want = if t < 0.123 { 0.0 } else { 1.0 - (-(t - 0.123) / 0.5).exp() };
-        assert!((r.eval(t) - want).abs() < 1e-6, "t={t}: {} vs {want}", r.eval(t));
+        let want = if t < 0.123 {
+            0.0
+        } else {
+            1.0 - (-(t - 0.123) / 0.5).exp()
+        };
+        assert!(
+            (r.eval(t) - want).abs() < 1e-6,
+            "t={t}: {} vs {want}",
+            r.eval(t)
+        );
     }
 }
 
 #[test]
 fn improper_models_are_refused() {
-    let e = step(&parse("s + 1").unwrap(), 1.0, 10).unwrap_err().to_string();
+    let e = step(&parse("s + 1").unwrap(), 1.0, 10)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("impulse"), "{e}");
     assert!(step(&parse("1/(s+1)").unwrap(), 0.0, 10).is_err());
     assert!(step(&parse("1/(s+1)").unwrap(), 1.0, 1).is_err());
