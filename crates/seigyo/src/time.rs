@@ -583,3 +583,408 @@ mod tests {
         }
     }
 }
+
+// -------------------------------------------------------------------------------------------------------
+// Step metrics
+// -------------------------------------------------------------------------------------------------------
+
+/// Options of [`step_info`]: the conventions' defaults are a 2 % band and 10–90 % rise.
+#[derive(Clone, Copy, Debug)]
+pub struct StepOptions {
+    /// Settling band as a fraction of `|yss - y0|` (0.02 = 2 %).
+    pub settling_band: f64,
+    /// Rise thresholds (fractions of the move).
+    pub rise: (f64, f64),
+}
+
+impl Default for StepOptions {
+    fn default() -> Self {
+        StepOptions {
+            settling_band: 0.02,
+            rise: (0.1, 0.9),
+        }
+    }
+}
+
+/// Step-response metrics as the conventions define them (`stepinfo`). `None` is JSON `null`: a value that
+/// does not exist (no settling within the horizon, an unstable response, no move to measure).
+#[derive(Clone, Debug, Serialize)]
+pub struct StepInfo {
+    /// From the first crossing of `y0 + lo (yss - y0)` to the first crossing of `y0 + hi (yss - y0)` (s).
+    pub rise_time: Option<f64>,
+    /// The last time `|y - yss|` leaves `band |yss - y0|` (s).
+    pub settling_time: Option<f64>,
+    /// `100 (max r - 1)` for the normalised response `r = (y - y0)/(yss - y0)`, at least 0.
+    pub overshoot_pct: Option<f64>,
+    /// `100 max(-r)`: an initial move opposite to `yss`, at least 0.
+    pub undershoot_pct: Option<f64>,
+    /// `y` at the largest `r` (the extreme value in the direction of the move).
+    pub peak: Option<f64>,
+    /// When it occurs (s).
+    pub peak_time: Option<f64>,
+    /// `yss`: the DC gain of a stable model.
+    pub steady_state: Option<f64>,
+    /// `1 - yss` for a unit reference.
+    pub steady_state_error: Option<f64>,
+    /// `int |e| dt`, `e = 1 - y`, over the horizon.
+    pub iae: Option<f64>,
+    /// `int e^2 dt`.
+    pub ise: Option<f64>,
+    /// `int t |e| dt`.
+    pub itae: Option<f64>,
+    /// The simulated horizon (s).
+    pub horizon_s: f64,
+    /// The verdict on the model's stability (from its characteristic roots).
+    pub stable: bool,
+    /// Notes (why a value is missing).
+    pub notes: Vec<String>,
+}
+
+fn refine_crossing(r: &Response, f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let (fa, fb) = (f(a), f(b));
+    if fa == 0.0 {
+        return a;
+    }
+    if fa * fb > 0.0 {
+        return b;
+    }
+    let _ = r;
+    let mut lo = a;
+    let mut hi = b;
+    let mut flo = fa;
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        let fm = f(m);
+        if (fm > 0.0) == (flo > 0.0) {
+            lo = m;
+            flo = fm;
+        } else {
+            hi = m;
+        }
+        if hi - lo <= 1e-15 * hi.abs().max(1e-300) {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Metrics of a simulated unit-step response with final value `yss` (`None`: the response does not settle
+/// to a finite value, e.g. an integrator), for a model whose stability verdict is `stable`.
+pub fn step_info(r: &Response, yss: Option<f64>, stable: bool, opt: &StepOptions) -> StepInfo {
+    let horizon = r.horizon_s;
+    let nodes = r.nodes();
+    let mut notes = Vec::new();
+    // IAE/ISE/ITAE by Simpson's rule on each step's cubic (exact for the cubic's e, |e| split at sign changes
+    // approximately by the node grid).
+    let (mut iae, mut ise, mut itae) = (0.0, 0.0, 0.0);
+    for k in 0..nodes.len().saturating_sub(1) {
+        let (a, b) = (nodes[k], nodes[k + 1]);
+        let m = 0.5 * (a + b);
+        let e = |t: f64| 1.0 - r.eval(t);
+        let (ea, em, eb) = (1.0 - r.dense.yc[k][0], e(m), {
+            let c = r.dense.yc[k];
+            1.0 - (c[0] + c[1] + c[2] + c[3])
+        });
+        let h = b - a;
+        iae += h / 6.0 * (ea.abs() + 4.0 * em.abs() + eb.abs());
+        ise += h / 6.0 * (ea * ea + 4.0 * em * em + eb * eb);
+        itae += h / 6.0 * (a * ea.abs() + 4.0 * m * em.abs() + b * eb.abs());
+    }
+    let finite = |x: f64| x.is_finite().then_some(x);
+    let mut info = StepInfo {
+        rise_time: None,
+        settling_time: None,
+        overshoot_pct: None,
+        undershoot_pct: None,
+        peak: None,
+        peak_time: None,
+        steady_state: yss,
+        steady_state_error: yss.map(|v| 1.0 - v),
+        iae: finite(iae),
+        ise: finite(ise),
+        itae: finite(itae),
+        horizon_s: horizon,
+        stable,
+        notes: Vec::new(),
+    };
+    if !stable {
+        notes.push("the model is unstable: the response does not settle; no step metrics".into());
+        info.steady_state = None;
+        info.steady_state_error = None;
+        info.iae = None;
+        info.ise = None;
+        info.itae = None;
+        info.notes = notes;
+        return info;
+    }
+    let Some(yss) = yss else {
+        notes.push("the response has no finite final value (the model has a pole at s = 0)".into());
+        info.notes = notes;
+        return info;
+    };
+    let y0 = r.y.first().copied().unwrap_or(0.0);
+    let mv = yss - y0;
+    if mv.abs() <= 1e-12 * yss.abs().max(y0.abs()).max(1e-300) {
+        notes.push("the final value equals the initial value: no move to measure rise, overshoot or settling".into());
+        info.notes = notes;
+        return info;
+    }
+    let norm = |t: f64| (r.eval(t) - y0) / mv;
+    let node_r: Vec<f64> = (0..nodes.len())
+        .map(|k| {
+            if k < r.dense.yc.len() {
+                (r.dense.yc[k][0] - y0) / mv
+            } else {
+                (r.y[r.y.len() - 1] - y0) / mv
+            }
+        })
+        .collect();
+    let first_cross = |level: f64| -> Option<f64> {
+        let i = node_r.iter().position(|&v| v >= level)?;
+        if i == 0 {
+            return Some(nodes[0]);
+        }
+        Some(refine_crossing(
+            r,
+            &|t| norm(t) - level,
+            nodes[i - 1],
+            nodes[i],
+        ))
+    };
+    let (lo, hi) = opt.rise;
+    if let (Some(a), Some(b)) = (first_cross(lo), first_cross(hi)) {
+        info.rise_time = Some(b - a);
+    } else {
+        notes.push("the response does not reach the rise thresholds within the horizon".into());
+    }
+    // Settling: last node outside the band.
+    let band = opt.settling_band;
+    let outside = |v: f64| (v - 1.0).abs() > band;
+    match node_r.iter().rposition(|&v| outside(v)) {
+        None => info.settling_time = Some(0.0),
+        Some(i) if i + 1 >= nodes.len() => {
+            notes.push(format!(
+                "the response does not settle into the {:.3} % band within the horizon",
+                band * 100.0
+            ));
+        }
+        Some(i) => {
+            let (a, b) = (nodes[i], nodes[i + 1]);
+            let side = if node_r[i] > 1.0 {
+                1.0 + band
+            } else {
+                1.0 - band
+            };
+            info.settling_time = Some(refine_crossing(r, &|t| norm(t) - side, a, b));
+        }
+    }
+    // Peak (largest r) refined by golden section around the best node.
+    let (ip, _) = node_r
+        .iter()
+        .enumerate()
+        .fold(
+            (0, f64::NEG_INFINITY),
+            |acc, (i, &v)| if v > acc.1 { (i, v) } else { acc },
+        );
+    let mut tp = nodes[ip];
+    let mut rp = node_r[ip];
+    if ip > 0 && ip + 1 < nodes.len() {
+        let (mut a, mut b) = (nodes[ip - 1], nodes[ip + 1]);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..80 {
+            let c = b - g * (b - a);
+            let d = a + g * (b - a);
+            if norm(c) > norm(d) { b = d } else { a = c }
+        }
+        let tm = 0.5 * (a + b);
+        if norm(tm) > rp {
+            tp = tm;
+            rp = norm(tm);
+        }
+    }
+    info.peak_time = Some(tp);
+    info.peak = Some(y0 + rp * mv);
+    info.overshoot_pct = Some(100.0 * (rp - 1.0).max(0.0));
+    let rmin = node_r.iter().cloned().fold(f64::INFINITY, f64::min);
+    info.undershoot_pct = Some(100.0 * (-rmin).max(0.0));
+    info.notes = notes;
+    info
+}
+
+// -------------------------------------------------------------------------------------------------------
+// Step analysis: horizon, stability, metrics
+// -------------------------------------------------------------------------------------------------------
+
+/// A step analysis: the response, its metrics, and how the horizon was chosen.
+#[derive(Clone, Debug, Serialize)]
+pub struct StepAnalysis {
+    /// Metrics.
+    pub info: StepInfo,
+    /// The simulated response.
+    pub response: Response,
+    /// True if the horizon was chosen automatically.
+    pub horizon_auto: bool,
+    /// Spectral abscissa of the model (largest real part of its characteristic roots).
+    pub spectral_abscissa: f64,
+}
+
+/// A horizon from the dynamics: `7/|alpha|` (the slowest mode decays to 0.1 %) plus twice the largest delay,
+/// with `alpha` the spectral abscissa; at least five times the largest delay. For an unstable model, five
+/// e-foldings of the fastest-growing mode.
+pub fn auto_horizon(g: &Tf, abscissa: f64) -> f64 {
+    let tau = g.delays().iter().cloned().fold(0.0, f64::max);
+    let t = if abscissa < -1e-9 {
+        7.0 / abscissa.abs() + 2.0 * tau
+    } else if abscissa > 1e-9 {
+        5.0 / abscissa + tau
+    } else {
+        // A pole on the axis (an integrator): use the other dynamics.
+        let f = crate::freq::feature_frequencies(g);
+        let lo = f.iter().cloned().fold(f64::INFINITY, f64::min);
+        if lo.is_finite() {
+            20.0 / lo + 2.0 * tau
+        } else {
+            10.0 + 2.0 * tau
+        }
+    };
+    t.max(5.0 * tau).max(1e-9)
+}
+
+/// Step response and metrics of `g`: horizon `t_final` or automatic (extended up to three times until the
+/// response settles), `points` output samples.
+pub fn step_analysis(
+    g: &Tf,
+    t_final: Option<f64>,
+    points: usize,
+    opt: &StepOptions,
+) -> Result<StepAnalysis> {
+    if let Some(t) = t_final {
+        check_horizon(t, points)?;
+    }
+    if !(opt.settling_band > 0.0 && opt.settling_band < 1.0) {
+        return Err(Error::InvalidInput(format!(
+            "the settling band must be in (0, 1), got {}",
+            opt.settling_band
+        )));
+    }
+    if !(opt.rise.0 >= 0.0 && opt.rise.0 < opt.rise.1 && opt.rise.1 <= 1.0) {
+        return Err(Error::InvalidInput(format!(
+            "rise thresholds must satisfy 0 <= lo < hi <= 1, got {},{}",
+            opt.rise.0, opt.rise.1
+        )));
+    }
+    let roots = crate::stability::characteristic_roots(g.den(), 3)?;
+    let stable = roots.stable;
+    let abscissa = roots.spectral_abscissa;
+    let yss = if stable { g.dc_gain() } else { None };
+    let mut horizon = t_final.unwrap_or_else(|| auto_horizon(g, abscissa));
+    let mut tries = 0;
+    loop {
+        let resp = step(g, horizon, points)?;
+        let info = step_info(&resp, yss, stable, opt);
+        let settled = info.settling_time.is_some() || !stable || yss.is_none();
+        if t_final.is_some() || settled || tries >= 3 {
+            return Ok(StepAnalysis {
+                info,
+                response: resp,
+                horizon_auto: t_final.is_none(),
+                spectral_abscissa: abscissa,
+            });
+        }
+        horizon *= 2.0;
+        tries += 1;
+    }
+}
+
+#[cfg(test)]
+mod metric_tests {
+    use super::*;
+    use crate::expr::parse;
+
+    fn info(e: &str, t: Option<f64>) -> StepInfo {
+        step_analysis(&parse(e).unwrap(), t, 2001, &StepOptions::default())
+            .unwrap()
+            .info
+    }
+
+    #[test]
+    fn first_order_closed_forms() {
+        let i = info("1/(s+1)", Some(20.0));
+        assert!((i.rise_time.unwrap() - 9f64.ln()).abs() < 1e-8);
+        assert!((i.settling_time.unwrap() - 50f64.ln()).abs() < 1e-8);
+        assert_eq!(i.overshoot_pct, Some(0.0));
+        // IAE = ISE*2 = ITAE = 1 - O(e^-20)
+        assert!(
+            (i.iae.unwrap() - 1.0).abs() < 1e-7
+                && (i.ise.unwrap() - 0.5).abs() < 1e-7
+                && (i.itae.unwrap() - 1.0).abs() < 1e-6
+        );
+        // with a delay: the rise time is unchanged, settling shifts by L
+        let i = info("exp(-0.37*s)/(s+1)", Some(20.0));
+        assert!((i.rise_time.unwrap() - 9f64.ln()).abs() < 1e-8);
+        assert!((i.settling_time.unwrap() - 0.37 - 50f64.ln()).abs() < 1e-8);
+    }
+
+    #[test]
+    fn second_order_overshoot_and_peak_time() {
+        for zeta in [0.2, 0.5, 0.7] {
+            let wn: f64 = 3.0;
+            let i = info(
+                &format!("{}/(s^2 + {}*s + {})", wn * wn, 2.0 * zeta * wn, wn * wn),
+                None,
+            );
+            let wd = wn * (1.0 - zeta * zeta).sqrt();
+            let os = 100.0 * (-zeta * std::f64::consts::PI / (1.0 - zeta * zeta).sqrt()).exp();
+            assert!(
+                (i.overshoot_pct.unwrap() - os).abs() < 1e-6,
+                "zeta {zeta}: {:?} vs {os}",
+                i.overshoot_pct
+            );
+            assert!((i.peak_time.unwrap() - std::f64::consts::PI / wd).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn inverse_negative_and_unstable_responses() {
+        // (1 - s)/(s+1)^2: y = 1 - e^-t - 2 t e^-t, minimum -0.2131 at t = 0.5
+        let i = info("(1-s)/(s+1)^2", None);
+        assert!((i.undershoot_pct.unwrap() - 100.0 * (2.0 * (-0.5f64).exp() - 1.0)).abs() < 1e-3);
+        // negative gain: normalised metrics equal the positive ones
+        let a = info("-2/(s+1)", Some(20.0));
+        assert!((a.rise_time.unwrap() - 9f64.ln()).abs() < 1e-8 && a.steady_state == Some(-2.0));
+        assert_eq!(a.steady_state_error, Some(3.0));
+        let u = info("1/(s-1)", Some(5.0));
+        assert!(
+            !u.stable
+                && u.settling_time.is_none()
+                && u.rise_time.is_none()
+                && u.steady_state.is_none()
+        );
+        // an integrator does not settle
+        let n = info("1/s", Some(5.0));
+        assert!(n.settling_time.is_none() && n.steady_state.is_none());
+    }
+
+    #[test]
+    fn metrics_do_not_depend_on_the_output_grid() {
+        let g = parse("2*exp(-0.1*s)/(0.1*s+1)").unwrap();
+        let cl = g.feedback_unity().unwrap();
+        let a = step_analysis(&cl, Some(10.0), 60, &StepOptions::default())
+            .unwrap()
+            .info;
+        let b = step_analysis(&cl, Some(10.0), 6000, &StepOptions::default())
+            .unwrap()
+            .info;
+        for (x, y) in [
+            (a.rise_time, b.rise_time),
+            (a.settling_time, b.settling_time),
+            (a.peak_time, b.peak_time),
+            (a.overshoot_pct, b.overshoot_pct),
+        ] {
+            assert!(
+                (x.unwrap() - y.unwrap()).abs() < 1e-6 * y.unwrap().abs().max(1.0),
+                "{x:?} vs {y:?}"
+            );
+        }
+    }
+}
