@@ -77,6 +77,50 @@ enum Cmd {
         /// A polynomial: coefficients in descending powers, or an expression in s.
         poly: String,
     },
+    /// Unit step response with the exact delays, and its metrics (stepinfo).
+    Step {
+        /// A model expression (for a closed loop, write feedback(...)).
+        expr: String,
+        /// Horizon (s); default: chosen from the dynamics and reported.
+        #[arg(long, allow_hyphen_values = true)]
+        t_final: Option<f64>,
+        /// Number of output samples.
+        #[arg(long, default_value_t = 1000)]
+        points: usize,
+        /// Settling band as a fraction (0.05 is the seeds' 5 % settling time).
+        #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+        settling_band: f64,
+        /// Rise-time thresholds LO,HI as fractions.
+        #[arg(long, default_value = "0.1,0.9", allow_hyphen_values = true)]
+        rise: String,
+    },
+    /// Impulse response with the exact delays (a strictly proper model).
+    Impulse {
+        /// A model expression.
+        expr: String,
+        /// Horizon (s); default: chosen from the dynamics.
+        #[arg(long, allow_hyphen_values = true)]
+        t_final: Option<f64>,
+        /// Number of output samples.
+        #[arg(long, default_value_t = 1000)]
+        points: usize,
+    },
+    /// Response to an input read from a CSV file with columns t,u (linear between samples).
+    Lsim {
+        /// A model expression.
+        expr: String,
+        /// The CSV file: a header line `t,u` (optional), then rows of two numbers with increasing t.
+        #[arg(long)]
+        input: std::path::PathBuf,
+    },
+    /// The rightmost roots of the characteristic (quasi-)polynomial and the stability verdict.
+    Roots {
+        /// A model expression; for feedback(...), the closed loop's characteristic equation.
+        expr: String,
+        /// How many roots.
+        #[arg(long, default_value_t = 10)]
+        count: usize,
+    },
 }
 
 /// A failure with its exit code.
@@ -84,6 +128,8 @@ struct Failure {
     code: u8,
     kind: String,
     message: String,
+    /// A result that is still shown (an unstable step response: the data, then the error).
+    partial: Option<(Value, String)>,
 }
 
 impl From<Error> for Failure {
@@ -92,6 +138,7 @@ impl From<Error> for Failure {
             code: if e.is_input_error() { 2 } else { 1 },
             kind: e.kind().into(),
             message: e.to_string(),
+            partial: None,
         }
     }
 }
@@ -101,6 +148,7 @@ fn usage(message: String) -> Failure {
         code: 2,
         kind: "usage".into(),
         message,
+        partial: None,
     }
 }
 
@@ -140,6 +188,7 @@ fn main() -> ExitCode {
                     code: 2,
                     kind: "usage".into(),
                     message: first,
+                    partial: None,
                 },
                 json_requested,
                 Some(msg),
@@ -163,17 +212,24 @@ fn main() -> ExitCode {
 }
 
 fn report(f: Failure, json: bool, full: Option<String>) -> ExitCode {
+    let err = json!({"kind": f.kind, "message": f.message});
+    match (f.partial, json) {
+        (Some((mut v, _)), true) => {
+            v["error"] = err;
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&v).unwrap_or_else(|_| "{}".into())
+            );
+        }
+        (Some((_, text)), false) => println!("{text}"),
+        (None, true) => println!("{}", json!({ "error": err })),
+        (None, false) => {}
+    }
     eprintln!(
         "{}",
         full.unwrap_or_else(|| format!("error: {}", f.message))
             .trim_end()
     );
-    if json {
-        println!(
-            "{}",
-            json!({"error": {"kind": f.kind, "message": f.message}})
-        );
-    }
     ExitCode::from(f.code)
 }
 
@@ -272,6 +328,20 @@ fn run(cmd: Cmd) -> Out {
         Cmd::Margin { expr } => margin(&expr),
         Cmd::Sensitivity { expr, range } => sensitivity(&expr, &range),
         Cmd::Routh { poly } => routh_cmd(&poly),
+        Cmd::Step {
+            expr,
+            t_final,
+            points,
+            settling_band,
+            rise,
+        } => step_cmd(&expr, t_final, points, settling_band, &rise),
+        Cmd::Impulse {
+            expr,
+            t_final,
+            points,
+        } => impulse_cmd(&expr, t_final, points),
+        Cmd::Lsim { expr, input } => lsim_cmd(&expr, &input),
+        Cmd::Roots { expr, count } => roots_cmd(&expr, count),
     }
 }
 
@@ -342,11 +412,7 @@ fn bode(e: &str, r: &Range) -> Out {
     let g = parse_model(e)?;
     let w = grid(&g, r)?;
     let b = freq::bode(&g, &w)?;
-    let mut v = serde_json::to_value(&b).map_err(|e| Failure {
-        code: 1,
-        kind: "internal".into(),
-        message: e.to_string(),
-    })?;
+    let mut v = serde_json::to_value(&b).map_err(internal)?;
     let two_pi = 2.0 * std::f64::consts::PI;
     if r.hz {
         v["f_hz"] = json!(w.iter().map(|w| w / two_pi).collect::<Vec<_>>());
@@ -377,11 +443,7 @@ fn nyquist(e: &str, r: &Range) -> Out {
     let w = grid(&g, r)?;
     let n = freq::nyquist(&g, &w);
     let st = freq::nyquist_stability(&g)?;
-    let mut v = serde_json::to_value(&n).map_err(|e| Failure {
-        code: 1,
-        kind: "internal".into(),
-        message: e.to_string(),
-    })?;
+    let mut v = serde_json::to_value(&n).map_err(internal)?;
     v["stability"] = serde_json::to_value(&st).unwrap_or(Value::Null);
     if r.hz {
         v["f_hz"] = json!(
@@ -503,11 +565,7 @@ fn sensitivity(e: &str, r: &Range) -> Out {
         None
     };
     let sres = freq::sensitivity(&g, w.as_deref())?;
-    let v = serde_json::to_value(&sres).map_err(|e| Failure {
-        code: 1,
-        kind: "internal".into(),
-        message: e.to_string(),
-    })?;
+    let v = serde_json::to_value(&sres).map_err(internal)?;
     let mut s = format!(
         "Ms = {} ({} dB) at {} rad/s\nMt = {} ({} dB) at {} rad/s",
         fmt(sres.ms),
@@ -526,11 +584,7 @@ fn sensitivity(e: &str, r: &Range) -> Out {
 fn routh_cmd(p: &str) -> Out {
     let poly = expr::parse_poly(p)?;
     let t = routh::routh(&poly)?;
-    let v = serde_json::to_value(&t).map_err(|e| Failure {
-        code: 1,
-        kind: "internal".into(),
-        message: e.to_string(),
-    })?;
+    let v = serde_json::to_value(&t).map_err(internal)?;
     let mut s = format!("polynomial: {poly}\n");
     let width = t
         .rows_text
@@ -576,5 +630,285 @@ fn routh_cmd(p: &str) -> Out {
         "stable:                 {}",
         if t.stable { "yes" } else { "no" }
     );
+    Ok((v, s))
+}
+
+fn internal(e: serde_json::Error) -> Failure {
+    Failure {
+        code: 1,
+        kind: "internal".into(),
+        message: e.to_string(),
+        partial: None,
+    }
+}
+
+fn parse_rise(r: &str) -> Result<(f64, f64), Failure> {
+    let parts: Vec<&str> = r.split(',').map(str::trim).collect();
+    let bad = || {
+        usage(format!(
+            "--rise expects LO,HI as two fractions such as 0.1,0.9, got \"{r}\""
+        ))
+    };
+    if parts.len() != 2 {
+        return Err(bad());
+    }
+    let lo: f64 = parts[0].parse().map_err(|_| bad())?;
+    let hi: f64 = parts[1].parse().map_err(|_| bad())?;
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Err(bad());
+    }
+    Ok((lo, hi))
+}
+
+fn check_points(points: usize) -> Result<(), Failure> {
+    if !(2..=1_000_000).contains(&points) {
+        return Err(usage(format!(
+            "--points must be between 2 and 1000000, got {points}"
+        )));
+    }
+    Ok(())
+}
+
+fn check_t_final(t: Option<f64>) -> Result<(), Failure> {
+    if let Some(t) = t {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(usage(format!(
+                "--t-final must be a positive time in seconds, got {t}"
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn step_cmd(e: &str, t_final: Option<f64>, points: usize, band: f64, rise: &str) -> Out {
+    use seigyo::time::{StepOptions, step_analysis};
+    check_points(points)?;
+    check_t_final(t_final)?;
+    let rise = parse_rise(rise)?;
+    if !(band > 0.0 && band < 1.0) {
+        return Err(usage(format!(
+            "--settling-band must be a fraction in (0, 1), got {band}"
+        )));
+    }
+    let g = parse_model(e)?;
+    let a = step_analysis(
+        &g,
+        t_final,
+        points,
+        &StepOptions {
+            settling_band: band,
+            rise,
+        },
+    )?;
+    let mut v = serde_json::to_value(&a.info).map_err(internal)?;
+    v["t"] = json!(a.response.t);
+    v["y"] = Value::Array(a.response.y.iter().map(|y| finite(*y)).collect());
+    v["horizon_auto"] = json!(a.horizon_auto);
+    v["spectral_abscissa"] = finite(a.spectral_abscissa);
+    let i = &a.info;
+    let never = |x: Option<f64>| fmt_opt(x, "never");
+    let mut s = format!("model:              {g}\n");
+    s += &format!(
+        "horizon:            {} s{}\n",
+        fmt(i.horizon_s),
+        if a.horizon_auto {
+            " (chosen from the dynamics)"
+        } else {
+            ""
+        }
+    );
+    s += &format!(
+        "stable:             {}\n",
+        if i.stable { "yes" } else { "NO" }
+    );
+    s += &format!(
+        "rise time ({}-{} %): {} s\n",
+        rise.0 * 100.0,
+        rise.1 * 100.0,
+        never(i.rise_time)
+    );
+    s += &format!(
+        "settling time ({} %): {} s\n",
+        band * 100.0,
+        never(i.settling_time)
+    );
+    s += &format!("overshoot:          {} %\n", fmt_opt(i.overshoot_pct, "-"));
+    s += &format!("undershoot:         {} %\n", fmt_opt(i.undershoot_pct, "-"));
+    s += &format!(
+        "peak:               {} at {} s\n",
+        fmt_opt(i.peak, "-"),
+        fmt_opt(i.peak_time, "-")
+    );
+    s += &format!(
+        "steady state:       {} (error {})\n",
+        fmt_opt(i.steady_state, "none"),
+        fmt_opt(i.steady_state_error, "-")
+    );
+    s += &format!(
+        "IAE / ISE / ITAE:   {} / {} / {}",
+        fmt_opt(i.iae, "-"),
+        fmt_opt(i.ise, "-"),
+        fmt_opt(i.itae, "-")
+    );
+    for n in &i.notes {
+        s += &format!("\nnote: {n}");
+    }
+    if !i.stable {
+        // Bad input for a step analysis: the data are shown, and the exit code says it.
+        return Err(Failure {
+            code: 2,
+            kind: "unstable".into(),
+            message: format!(
+                "the model is unstable (spectral abscissa {}): its step response does not settle",
+                fmt(a.spectral_abscissa)
+            ),
+            partial: Some((v, s)),
+        });
+    }
+    Ok((v, s))
+}
+
+fn samples_text(t: &[f64], y: &[f64]) -> String {
+    let mut s = format!("{:>14} {:>16}\n", "t [s]", "y");
+    for (a, b) in t.iter().zip(y.iter()) {
+        s += &format!("{:>14} {:>16}\n", fmt(*a), fmt(*b));
+    }
+    s.trim_end().to_string()
+}
+
+fn impulse_cmd(e: &str, t_final: Option<f64>, points: usize) -> Out {
+    check_points(points)?;
+    check_t_final(t_final)?;
+    let g = parse_model(e)?;
+    let roots = seigyo::stability::characteristic_roots(g.den(), 3)?;
+    let horizon =
+        t_final.unwrap_or_else(|| seigyo::time::auto_horizon(&g, roots.spectral_abscissa));
+    let r = seigyo::time::impulse(&g, horizon, points)?;
+    let v = json!({"t": r.t, "y": r.y.iter().map(|y| finite(*y)).collect::<Vec<_>>(), "horizon_s": r.horizon_s, "stable": roots.stable});
+    Ok((v, samples_text(&r.t, &r.y)))
+}
+
+/// Reads `t,u` rows; every error names its line.
+fn read_csv(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>), Failure> {
+    const MAX_BYTES: u64 = 256 * 1024 * 1024;
+    let meta = std::fs::metadata(path)
+        .map_err(|e| usage(format!("cannot read {}: {e}", path.display())))?;
+    if meta.len() > MAX_BYTES {
+        return Err(usage(format!("{} is larger than 256 MiB", path.display())));
+    }
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| usage(format!("cannot read {}: {e}", path.display())))?;
+    let (mut t, mut u) = (Vec::new(), Vec::new());
+    for (i, line) in text.lines().enumerate() {
+        let ln = i + 1;
+        let l = line.trim();
+        if l.is_empty() || l.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = l.split([',', ';', '\t']).map(str::trim).collect();
+        if t.is_empty() && ln == 1 && cells.iter().any(|c| c.parse::<f64>().is_err()) {
+            if cells.len() == 2
+                && cells[0].eq_ignore_ascii_case("t")
+                && cells[1].eq_ignore_ascii_case("u")
+            {
+                continue; // header
+            }
+        }
+        if cells.len() != 2 {
+            return Err(usage(format!(
+                "{} line {ln}: expected two columns t,u, found {}",
+                path.display(),
+                cells.len()
+            )));
+        }
+        let num = |c: &str, what: &str| -> Result<f64, Failure> {
+            let v: f64 = c.parse().map_err(|_| {
+                usage(format!(
+                    "{} line {ln}: {what} \"{c}\" is not a number",
+                    path.display()
+                ))
+            })?;
+            if !v.is_finite() {
+                return Err(usage(format!(
+                    "{} line {ln}: {what} \"{c}\" is not finite",
+                    path.display()
+                )));
+            }
+            Ok(v)
+        };
+        let tv = num(cells[0], "t")?;
+        let uv = num(cells[1], "u")?;
+        if let Some(&last) = t.last() {
+            if tv <= last {
+                return Err(usage(format!(
+                    "{} line {ln}: time {tv} does not increase (previous {last})",
+                    path.display()
+                )));
+            }
+        } else if tv < 0.0 {
+            return Err(usage(format!(
+                "{} line {ln}: time {tv} is negative",
+                path.display()
+            )));
+        }
+        t.push(tv);
+        u.push(uv);
+    }
+    if t.len() < 2 {
+        return Err(usage(format!(
+            "{}: needs at least two rows t,u",
+            path.display()
+        )));
+    }
+    Ok((t, u))
+}
+
+fn lsim_cmd(e: &str, input: &std::path::Path) -> Out {
+    let g = parse_model(e)?;
+    let (t, u) = read_csv(input)?;
+    let mut out = t.clone();
+    if out[0] > 0.0 {
+        out.insert(0, 0.0);
+    }
+    let r = seigyo::time::simulate(
+        &g,
+        &seigyo::time::Input::Samples { t: &t, u: &u },
+        &out,
+        None,
+    )?;
+    let v = json!({"t": r.t, "y": r.y.iter().map(|y| finite(*y)).collect::<Vec<_>>(), "horizon_s": r.horizon_s});
+    Ok((v, samples_text(&r.t, &r.y)))
+}
+
+fn roots_cmd(e: &str, count: usize) -> Out {
+    if !(1..=500).contains(&count) {
+        return Err(usage(format!(
+            "--count must be between 1 and 500, got {count}"
+        )));
+    }
+    let g = parse_model(e)?;
+    let r = seigyo::stability::characteristic_roots(g.den(), count)?;
+    let v = serde_json::to_value(&r).map_err(internal)?;
+    let mut s = format!("characteristic equation ({:?}): {} = 0\n", r.kind, g.den());
+    s += &format!("{:>22} {:>22} {:>12}\n", "re", "im", "rel. resid.");
+    for x in &r.roots {
+        s += &format!(
+            "{:>22} {:>22} {:>12.1e}\n",
+            fmt(x.re),
+            fmt(x.im),
+            x.relative_residual
+        );
+    }
+    s += &format!("spectral abscissa: {}\n", fmt(r.spectral_abscissa));
+    if let Some(rho) = r.neutral_radius {
+        s += &format!(
+            "neutral: difference-operator spectral radius {}\n",
+            fmt(rho)
+        );
+    }
+    s += &format!("stable: {}", if r.stable { "yes" } else { "NO" });
+    for n in &r.notes {
+        s += &format!("\nnote: {n}");
+    }
     Ok((v, s))
 }

@@ -210,3 +210,200 @@ fn specific_messages_and_codes() {
         assert!(out.contains(c), "help lists {c}");
     }
 }
+
+#[test]
+fn time_commands_json_fields() {
+    let v = json(&[
+        "step",
+        "exp(-0.5*s)/(s+1)",
+        "--t-final",
+        "10",
+        "--points",
+        "101",
+    ]);
+    for k in [
+        "rise_time",
+        "settling_time",
+        "overshoot_pct",
+        "undershoot_pct",
+        "peak",
+        "peak_time",
+        "steady_state",
+        "steady_state_error",
+        "iae",
+        "ise",
+        "itae",
+        "horizon_s",
+        "stable",
+        "t",
+        "y",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert!((v["rise_time"].as_f64().unwrap() - 9f64.ln()).abs() < 1e-8);
+    assert!((v["settling_time"].as_f64().unwrap() - 0.5 - 50f64.ln()).abs() < 1e-8);
+    assert_eq!(v["t"].as_array().unwrap().len(), 101);
+    // the seeds' 5 % settling time and a 0-100 % rise
+    let v = json(&[
+        "step",
+        "1/(s+1)",
+        "--settling-band",
+        "0.05",
+        "--rise",
+        "0.05,0.95",
+    ]);
+    assert!((v["settling_time"].as_f64().unwrap() - 20f64.ln()).abs() < 1e-8);
+    // 5 % at t = -ln 0.95, 95 % at t = ln 20: the rise time is ln 19.
+    assert!((v["rise_time"].as_f64().unwrap() - 19f64.ln()).abs() < 1e-8);
+    assert_eq!(v["horizon_auto"], true);
+    let v = json(&["roots", "feedback(exp(-s)/s)", "--count", "4"]);
+    assert_eq!(v["kind"], "retarded");
+    assert!(v["neutral_radius"].is_null());
+    assert_eq!(v["roots"].as_array().unwrap().len(), 4);
+    assert!(v["roots"][0]["re"].is_f64() && v["spectral_abscissa"].is_f64());
+    assert_eq!(v["stable"], true);
+    let v = json(&["roots", "feedback(0.5*(s+2)/(s+1)*exp(-0.3*s))"]);
+    assert_eq!(v["kind"], "neutral");
+    assert!((v["neutral_radius"].as_f64().unwrap() - 0.5).abs() < 1e-12);
+    let v = json(&["impulse", "1/(s+1)", "--t-final", "1", "--points", "11"]);
+    assert!((v["y"][10].as_f64().unwrap() - (-1f64).exp()).abs() < 1e-7);
+    // lsim with a CSV file: a ramp u = t into 1/s gives t^2/2
+    let dir = std::env::temp_dir().join(format!("seigyo-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("ramp.csv");
+    std::fs::write(&f, "t,u\n0,0\n1,1\n2,2\n").unwrap();
+    let v = json(&["lsim", "1/s", "--input", f.to_str().unwrap()]);
+    assert!(
+        (v["y"][2].as_f64().unwrap() - 2.0).abs() < 1e-9,
+        "{}",
+        v["y"]
+    );
+}
+
+#[test]
+fn time_commands_bad_input() {
+    let dir = std::env::temp_dir().join(format!("seigyo-cli-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text_cell = dir.join("text.csv");
+    std::fs::write(&text_cell, "t,u\n0,0\n1,abc\n").unwrap();
+    let decreasing = dir.join("dec.csv");
+    std::fs::write(&decreasing, "0,1\n2,1\n1,1\n").unwrap();
+    let one_col = dir.join("one.csv");
+    std::fs::write(&one_col, "0\n1\n").unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["step".into(), "1/(s-1)".into()], "unstable"),
+        (
+            vec![
+                "step".into(),
+                "1/(s+1)".into(),
+                "--t-final".into(),
+                "0".into(),
+            ],
+            "t-final",
+        ),
+        (
+            vec![
+                "step".into(),
+                "1/(s+1)".into(),
+                "--t-final".into(),
+                "-1".into(),
+            ],
+            "t-final",
+        ),
+        (
+            vec![
+                "step".into(),
+                "1/(s+1)".into(),
+                "--points".into(),
+                "1".into(),
+            ],
+            "points",
+        ),
+        (
+            vec![
+                "step".into(),
+                "1/(s+1)".into(),
+                "--rise".into(),
+                "0.9,0.1".into(),
+            ],
+            "rise",
+        ),
+        (
+            vec![
+                "step".into(),
+                "1/(s+1)".into(),
+                "--rise".into(),
+                "a,b".into(),
+            ],
+            "rise",
+        ),
+        (
+            vec![
+                "step".into(),
+                "1/(s+1)".into(),
+                "--settling-band".into(),
+                "2".into(),
+            ],
+            "settling",
+        ),
+        (vec!["step".into(), "s+1".into()], "improper"),
+        (vec!["impulse".into(), "(s+2)/(s+1)".into()], "impulse"),
+        (
+            vec![
+                "lsim".into(),
+                "1/(s+1)".into(),
+                "--input".into(),
+                text_cell.to_str().unwrap().into(),
+            ],
+            "line 3",
+        ),
+        (
+            vec![
+                "lsim".into(),
+                "1/(s+1)".into(),
+                "--input".into(),
+                decreasing.to_str().unwrap().into(),
+            ],
+            "line 3",
+        ),
+        (
+            vec![
+                "lsim".into(),
+                "1/(s+1)".into(),
+                "--input".into(),
+                one_col.to_str().unwrap().into(),
+            ],
+            "line 1",
+        ),
+        (
+            vec![
+                "lsim".into(),
+                "1/(s+1)".into(),
+                "--input".into(),
+                "/nonexistent/x.csv".into(),
+            ],
+            "cannot read",
+        ),
+        (vec!["lsim".into(), "1/(s+1)".into()], "input"),
+        (
+            vec![
+                "roots".into(),
+                "1/(s+1)".into(),
+                "--count".into(),
+                "0".into(),
+            ],
+            "count",
+        ),
+        (vec!["roots".into(), "1/(1 + s*exp(-s))".into()], "advanced"),
+    ];
+    for (args, needle) in cases {
+        let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+        let (code, _, err) = seigyo(&a);
+        assert!(code == 2 || code == 1, "{a:?}: exit {code}");
+        assert!(!err.contains("panicked"), "{a:?}: {err}");
+        assert!(
+            err.to_lowercase().contains(needle),
+            "{a:?}: message {err:?} lacks {needle:?}"
+        );
+    }
+}
