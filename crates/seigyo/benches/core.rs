@@ -49,5 +49,19 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+fn bench_time(c: &mut Criterion) {
+    // PI control (Kp = 0.8, Ti = 1) of exp(-0.1 s)/(0.1 s + 1): the closed-loop step, exact delay,
+    // 2000 output points over 5 s.
+    let cl = parse("feedback((0.8*s + 0.8)/s * exp(-0.1*s)/(0.1*s+1))").unwrap();
+    c.bench_function("step_pi_foptd_2000_points", |b| {
+        b.iter(|| seigyo::time::step(black_box(&cl), 5.0, 2000).unwrap())
+    });
+    // The rightmost 10 characteristic roots of a 4th-order loop with one delay.
+    let l = parse("feedback(0.8*(s+1)*exp(-0.1*s)/(s*(0.5*s+1)*(0.2*s+1)*(0.1*s+1)))").unwrap();
+    c.bench_function("roots_10_rightmost_4th_order_delay", |b| {
+        b.iter(|| seigyo::stability::characteristic_roots(black_box(l.den()), 10).unwrap())
+    });
+}
+
+criterion_group!(benches, bench, bench_time);
 criterion_main!(benches);

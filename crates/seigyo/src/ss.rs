@@ -460,110 +460,126 @@ pub struct DelaySs {
 
 impl DelaySs {
     /// Realizes `G = N/D` with `N = sum_j n_j e^{-sigma_j s}`, `D = d_0 + sum_k d_k e^{-tau_k s}`:
-    /// `v = u - sum_k (d_k/d_0) e^{-tau_k s} v`, `y = sum_j (n_j/d_0) e^{-sigma_j s} v`. Every delayed term is one
-    /// channel carrying `v`; every ratio must be proper.
+    /// `v = u - sum_k (d_k/d_0) e^{-tau_k s} v`, `y = sum_j (n_j/d_0) e^{-sigma_j s} v`.
+    ///
+    /// Every delay channel carries the same signal `v`, so there is one channel per *distinct* delay, and
+    /// all terms with the same delay share one realization of `1/d_0` (controllable canonical form, several
+    /// output rows): `deg d_0` states per distinct input signal (`v` itself and each delayed copy). Every ratio
+    /// must be proper.
     pub fn from_tf(g: &Tf) -> Result<Self> {
         let d0 = g.den().terms()[0].1.clone();
-        let mut blocks_h = Vec::new(); // (tau, ss of d_k/d_0)
-        for (tau, dk) in &g.den().terms()[1..] {
-            if dk.degree() > d0.degree() {
-                return Err(Error::Unsupported(
-                    "advanced-type denominator: no causal realization".into(),
-                ));
+        let n0 = d0.degree();
+        for (_, dk) in &g.den().terms()[1..] {
+            if dk.degree() > n0 {
+                return Err(Error::Unsupported("advanced-type denominator: no causal realization".into()));
             }
-            blocks_h.push((*tau, StateSpace::from_polys(dk, &d0)?));
         }
-        let mut blocks_f = Vec::new(); // (sigma, ss of n_j/d_0)
-        for (sigma, nj) in g.num().terms() {
-            if nj.degree() > d0.degree() {
-                return Err(Error::Unsupported(
-                    "improper numerator: no state-space realization".into(),
-                ));
+        for (_, nj) in g.num().terms() {
+            if nj.degree() > n0 {
+                return Err(Error::Unsupported("improper numerator: no state-space realization".into()));
             }
-            blocks_f.push((*sigma, StateSpace::from_polys(nj, &d0)?));
         }
-        // Channels: delayed numerator terms first (input w to F_j), then denominator terms (input w' to H_k).
-        let f_delayed: Vec<usize> = (0..blocks_f.len())
-            .filter(|&j| blocks_f[j].0 > 0.0)
+        // Distinct delays (> 0) over numerator and denominator: the channels.
+        let mut tau: Vec<f64> = g
+            .num()
+            .terms()
+            .iter()
+            .map(|t| t.0)
+            .chain(g.den().terms()[1..].iter().map(|t| t.0))
+            .filter(|t| *t > 0.0)
             .collect();
-        let nch = f_delayed.len() + blocks_h.len();
-        let mut tau: Vec<f64> = f_delayed.iter().map(|&j| blocks_f[j].0).collect();
-        tau.extend(blocks_h.iter().map(|b| b.0));
-        let ns: usize = blocks_h.iter().map(|b| b.1.nstates()).sum::<usize>()
-            + blocks_f.iter().map(|b| b.1.nstates()).sum::<usize>();
-        let (ni, no) = (1 + nch, 1 + nch);
+        tau.sort_by(f64::total_cmp);
+        tau.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * a.abs().max(1.0));
+        let nd = tau.len();
+        let chan = |t: f64| tau.iter().position(|x| (x - t).abs() <= 1e-12 * t.abs().max(1.0));
+        // Signals: index 0 is v, index 1 + c is w_c = v(t - tau_c). For each, the numerator (to y) and
+        // denominator (to v, with a minus sign) polynomials.
+        let mut f_poly = vec![Poly::zero(); 1 + nd];
+        let mut h_poly = vec![Poly::zero(); 1 + nd];
+        for (t, p) in g.num().terms() {
+            let i = if *t > 0.0 { 1 + chan(*t).unwrap_or(0) } else { 0 };
+            f_poly[i] = &f_poly[i] + p;
+        }
+        for (t, p) in &g.den().terms()[1..] {
+            let i = 1 + chan(*t).unwrap_or(0);
+            h_poly[i] = &h_poly[i] + p;
+        }
+        let lead = d0.leading();
+        let a_c: Vec<f64> = (0..=n0).map(|k| d0.coeff(k) / lead).collect();
+        // Per signal: output rows (C, D) of num/d0 in controllable canonical form.
+        let rows = |p: &Poly| -> (Vec<f64>, f64) {
+            let b: Vec<f64> = (0..=n0).map(|k| p.coeff(k) / lead).collect();
+            let dd = b[n0];
+            ((0..n0).map(|j| b[j] - dd * a_c[j]).collect(), dd)
+        };
+        let used: Vec<usize> = (0..=nd).filter(|&i| !f_poly[i].is_zero() || !h_poly[i].is_zero()).collect();
+        let ns = n0 * used.len();
+        let ni = 1 + nd;
         let mut a = Mat::zeros(ns, ns);
         let mut b = Mat::zeros(ns, ni);
-        let mut c = Mat::zeros(no, ns);
-        let mut d = Mat::zeros(no, ni);
-        // v = u - sum_k (C_Hk x_Hk + D_Hk w'_k): as a row over states and inputs.
+        let mut c = Mat::zeros(ni, ns);
+        let mut d = Mat::zeros(ni, ni);
+        // v = u - sum_sig (C_H x_sig + D_H in_sig), as a row over states and over [u; w]
+        // (the v-signal block has no H part: d_0 itself is the undelayed denominator term).
         let mut v_x = vec![0.0; ns];
         let mut v_in = vec![0.0; ni];
         v_in[0] = 1.0;
-        let mut off = 0;
-        let mut h_offsets = Vec::new();
-        for (k, (_, h)) in blocks_h.iter().enumerate() {
-            let ch = 1 + f_delayed.len() + k;
-            let n = h.nstates();
-            for i in 0..n {
-                for jj in 0..n {
-                    a[(off + i, off + jj)] = h.a[(i, jj)];
-                }
-                b[(off + i, ch)] = h.b[(i, 0)];
-                v_x[off + i] -= h.c[(0, i)];
+        for (bi, &sig) in used.iter().enumerate() {
+            if sig == 0 {
+                continue;
             }
-            v_in[ch] -= h.d[(0, 0)];
-            h_offsets.push(off);
-            off += n;
+            let (ch, dh) = rows(&h_poly[sig]);
+            for j in 0..n0 {
+                v_x[bi * n0 + j] -= ch[j];
+            }
+            v_in[sig] -= dh;
         }
-        for (j, (sigma, f)) in blocks_f.iter().enumerate() {
-            let n = f.nstates();
-            let ch = f_delayed.iter().position(|&x| x == j).map(|p| 1 + p);
-            for i in 0..n {
-                for jj in 0..n {
-                    a[(off + i, off + jj)] = f.a[(i, jj)];
-                }
-                match ch {
-                    Some(ch) => b[(off + i, ch)] += f.b[(i, 0)],
-                    None => {
-                        // driven by v
-                        for s in 0..ns {
-                            a[(off + i, s)] += f.b[(i, 0)] * v_x[s];
-                        }
-                        for q in 0..ni {
-                            b[(off + i, q)] += f.b[(i, 0)] * v_in[q];
-                        }
-                    }
-                }
-                c[(0, off + i)] += f.c[(0, i)];
+        for (bi, &sig) in used.iter().enumerate() {
+            let off = bi * n0;
+            for i in 0..n0.saturating_sub(1) {
+                a[(off + i, off + i + 1)] = 1.0;
             }
-            match ch {
-                Some(ch) => d[(0, ch)] += f.d[(0, 0)],
-                None => {
-                    for s in 0..ns {
-                        c[(0, s)] += f.d[(0, 0)] * v_x[s];
+            for j in 0..n0 {
+                a[(off + n0 - 1, off + j)] -= a_c[j];
+            }
+            // Input of this block: v (a combination of states and inputs) or w_sig.
+            if n0 > 0 {
+                if sig == 0 {
+                    for q in 0..ns {
+                        a[(off + n0 - 1, q)] += v_x[q];
                     }
                     for q in 0..ni {
-                        d[(0, q)] += f.d[(0, 0)] * v_in[q];
+                        b[(off + n0 - 1, q)] += v_in[q];
                     }
+                } else {
+                    b[(off + n0 - 1, sig)] += 1.0;
                 }
             }
-            let _ = sigma;
-            off += n;
+            let (cf, df) = rows(&f_poly[sig]);
+            for j in 0..n0 {
+                c[(0, off + j)] += cf[j];
+            }
+            if sig == 0 {
+                for q in 0..ns {
+                    c[(0, q)] += df * v_x[q];
+                }
+                for q in 0..ni {
+                    d[(0, q)] += df * v_in[q];
+                }
+            } else {
+                d[(0, sig)] += df;
+            }
         }
         // Every z channel carries v.
-        for r in 1..no {
-            for s in 0..ns {
-                c[(r, s)] = v_x[s];
+        for r in 1..ni {
+            for q in 0..ns {
+                c[(r, q)] = v_x[q];
             }
             for q in 0..ni {
                 d[(r, q)] = v_in[q];
             }
         }
-        Ok(DelaySs {
-            p: StateSpace::new(a, b, c, d)?,
-            tau,
-        })
+        Ok(DelaySs { p: StateSpace::new(a, b, c, d)?, tau })
     }
 
     /// `G(jw)` through the LFT.
@@ -685,6 +701,9 @@ mod tests {
             "feedback((0.8*s+0.8)/s * exp(-0.3*s)/(s+1))",
             "(exp(-s) + 0.5*exp(-2*s))/(s+1)",
             "feedback((s+2)/(s+1)*0.5*exp(-0.2*s), 1/(0.1*s+1))",
+            "0.4*exp(-0.008*s)",
+            "feedback(0.5*exp(-s))",
+            "feedback(0.5*exp(-s), exp(-0.3*s) + 2)",
         ] {
             let g = parse(e).unwrap();
             let lft = DelaySs::from_tf(&g).unwrap();
