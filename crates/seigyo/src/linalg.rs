@@ -142,6 +142,108 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     Ok(r)
 }
 
+/// `e^A` for a small dense matrix given row-major (`n × n`), by the same [7/7] Padé scaling and squaring as
+/// [`expm`], with plain loops: for the 5–20-dimensional augmented matrices of the time-response stepping,
+/// faer's general kernels cost several times more than the arithmetic.
+pub fn expm_small(a: &[f64], n: usize) -> Result<Vec<f64>> {
+    if a.len() != n * n {
+        return Err(Error::InvalidInput("expm_small: dimension mismatch".into()));
+    }
+    let norm1 = (0..n)
+        .map(|j| (0..n).map(|i| a[i * n + j].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    if !norm1.is_finite() {
+        return Err(Error::InvalidInput("expm: non-finite matrix".into()));
+    }
+    const THETA7: f64 = 0.95;
+    let s = if norm1 > THETA7 {
+        (norm1 / THETA7).log2().ceil() as i32
+    } else {
+        0
+    };
+    if s > 1000 {
+        return Err(Error::Numerical(
+            "expm: the matrix norm is too large".into(),
+        ));
+    }
+    let scale = 0.5f64.powi(s);
+    let x: Vec<f64> = a.iter().map(|v| v * scale).collect();
+    let mm = |p: &[f64], q: &[f64]| -> Vec<f64> {
+        let mut r = vec![0.0; n * n];
+        for i in 0..n {
+            for k in 0..n {
+                let pik = p[i * n + k];
+                if pik != 0.0 {
+                    for j in 0..n {
+                        r[i * n + j] += pik * q[k * n + j];
+                    }
+                }
+            }
+        }
+        r
+    };
+    let b = [
+        17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0,
+    ];
+    let x2 = mm(&x, &x);
+    let x4 = mm(&x2, &x2);
+    let x6 = mm(&x4, &x2);
+    let eye = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
+    let inner: Vec<f64> = (0..n * n)
+        .map(|k| b[7] * x6[k] + b[5] * x4[k] + b[3] * x2[k] + b[1] * eye(k / n, k % n))
+        .collect();
+    let u = mm(&x, &inner);
+    let v: Vec<f64> = (0..n * n)
+        .map(|k| b[6] * x6[k] + b[4] * x4[k] + b[2] * x2[k] + b[0] * eye(k / n, k % n))
+        .collect();
+    // Solve (V - U) R = (V + U) by Gaussian elimination with partial pivoting.
+    let mut q: Vec<f64> = (0..n * n).map(|k| v[k] - u[k]).collect();
+    let mut r: Vec<f64> = (0..n * n).map(|k| v[k] + u[k]).collect();
+    for col in 0..n {
+        let piv = (col..n)
+            .max_by(|&i, &j| q[i * n + col].abs().total_cmp(&q[j * n + col].abs()))
+            .unwrap_or(col);
+        if q[piv * n + col] == 0.0 {
+            return Err(Error::Numerical("expm: singular Padé denominator".into()));
+        }
+        if piv != col {
+            for j in 0..n {
+                q.swap(piv * n + j, col * n + j);
+                r.swap(piv * n + j, col * n + j);
+            }
+        }
+        let d = q[col * n + col];
+        for i in col + 1..n {
+            let f = q[i * n + col] / d;
+            if f != 0.0 {
+                for j in col..n {
+                    q[i * n + j] -= f * q[col * n + j];
+                }
+                for j in 0..n {
+                    r[i * n + j] -= f * r[col * n + j];
+                }
+            }
+        }
+    }
+    for col in (0..n).rev() {
+        let d = q[col * n + col];
+        for j in 0..n {
+            let mut acc = r[col * n + j];
+            for k in col + 1..n {
+                acc -= q[col * n + k] * r[k * n + j];
+            }
+            r[col * n + j] = acc / d;
+        }
+    }
+    for _ in 0..s {
+        r = mm(&r, &r);
+    }
+    if r.iter().any(|x| !x.is_finite()) {
+        return Err(Error::Numerical("expm overflowed".into()));
+    }
+    Ok(r)
+}
+
 /// Parlett–Reinsch balancing of a dense row-major `n × n` matrix in place, by powers of two.
 pub fn balance(a: &mut [f64], n: usize) {
     const RADIX: f64 = 2.0;
@@ -437,6 +539,22 @@ mod tests {
         });
         let e = expm(j.as_ref()).unwrap();
         assert!((e[(0, 1)] - l.exp()).abs() < 1e-15 && (e[(0, 0)] - l.exp()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn expm_small_matches_expm() {
+        let n = 6;
+        let a: Vec<f64> = (0..n * n)
+            .map(|k| ((k * 7919 % 23) as f64 - 11.0) / 3.0)
+            .collect();
+        let m = Mat::from_fn(n, n, |i, j| a[i * n + j]);
+        let e1 = expm(m.as_ref()).unwrap();
+        let e2 = expm_small(&a, n).unwrap();
+        for i in 0..n {
+            for j in 0..n {
+                assert!((e1[(i, j)] - e2[i * n + j]).abs() <= 1e-12 * e1[(i, j)].abs().max(1.0));
+            }
+        }
     }
 
     #[test]

@@ -471,12 +471,16 @@ impl DelaySs {
         let n0 = d0.degree();
         for (_, dk) in &g.den().terms()[1..] {
             if dk.degree() > n0 {
-                return Err(Error::Unsupported("advanced-type denominator: no causal realization".into()));
+                return Err(Error::Unsupported(
+                    "advanced-type denominator: no causal realization".into(),
+                ));
             }
         }
         for (_, nj) in g.num().terms() {
             if nj.degree() > n0 {
-                return Err(Error::Unsupported("improper numerator: no state-space realization".into()));
+                return Err(Error::Unsupported(
+                    "improper numerator: no state-space realization".into(),
+                ));
             }
         }
         // Distinct delays (> 0) over numerator and denominator: the channels.
@@ -491,13 +495,20 @@ impl DelaySs {
         tau.sort_by(f64::total_cmp);
         tau.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * a.abs().max(1.0));
         let nd = tau.len();
-        let chan = |t: f64| tau.iter().position(|x| (x - t).abs() <= 1e-12 * t.abs().max(1.0));
+        let chan = |t: f64| {
+            tau.iter()
+                .position(|x| (x - t).abs() <= 1e-12 * t.abs().max(1.0))
+        };
         // Signals: index 0 is v, index 1 + c is w_c = v(t - tau_c). For each, the numerator (to y) and
         // denominator (to v, with a minus sign) polynomials.
         let mut f_poly = vec![Poly::zero(); 1 + nd];
         let mut h_poly = vec![Poly::zero(); 1 + nd];
         for (t, p) in g.num().terms() {
-            let i = if *t > 0.0 { 1 + chan(*t).unwrap_or(0) } else { 0 };
+            let i = if *t > 0.0 {
+                1 + chan(*t).unwrap_or(0)
+            } else {
+                0
+            };
             f_poly[i] = &f_poly[i] + p;
         }
         for (t, p) in &g.den().terms()[1..] {
@@ -512,7 +523,9 @@ impl DelaySs {
             let dd = b[n0];
             ((0..n0).map(|j| b[j] - dd * a_c[j]).collect(), dd)
         };
-        let used: Vec<usize> = (0..=nd).filter(|&i| !f_poly[i].is_zero() || !h_poly[i].is_zero()).collect();
+        let used: Vec<usize> = (0..=nd)
+            .filter(|&i| !f_poly[i].is_zero() || !h_poly[i].is_zero())
+            .collect();
         let ns = n0 * used.len();
         let ni = 1 + nd;
         let mut a = Mat::zeros(ns, ns);
@@ -579,7 +592,10 @@ impl DelaySs {
                 d[(r, q)] = v_in[q];
             }
         }
-        Ok(DelaySs { p: StateSpace::new(a, b, c, d)?, tau })
+        Ok(DelaySs {
+            p: StateSpace::new(a, b, c, d)?,
+            tau,
+        })
     }
 
     /// `G(jw)` through the LFT.

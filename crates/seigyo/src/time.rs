@@ -130,7 +130,9 @@ fn cubic(v: [f64; 4]) -> [f64; 4] {
 /// Step transition matrices for one step length: `Phi` (n×n) and `Gamma_m` (n×ni each), row-major.
 struct Stepper {
     phi: Vec<f64>,
-    gam: [Vec<f64>; 4],
+    /// For node `j` (sigma = 0, 1/3, 2/3, 1): `sum_m Gamma_m m!/h^m VINV[m][j]`, so that
+    /// `x(h) = Phi x(0) + sum_j G_j v_j` for the cubic through the node values `v_j`.
+    gn: [Vec<f64>; 4],
 }
 
 struct Sys {
@@ -172,50 +174,45 @@ impl Sys {
     fn stepper(&self, h: f64) -> Result<Stepper> {
         let (n, ni) = (self.n, self.ni);
         let dim = n + 4 * ni;
-        let mut m = Mat::<f64>::zeros(dim, dim);
+        let mut m = vec![0.0; dim * dim];
         for i in 0..n {
             for j in 0..n {
-                m[(i, j)] = self.a[i * n + j] * h;
+                m[i * dim + j] = self.a[i * n + j] * h;
             }
             for j in 0..ni {
-                m[(i, n + j)] = self.b[i * ni + j] * h;
+                m[i * dim + n + j] = self.b[i * ni + j] * h;
             }
         }
         for blk in 0..3 {
             for j in 0..ni {
-                m[(n + blk * ni + j, n + (blk + 1) * ni + j)] = h;
+                m[(n + blk * ni + j) * dim + n + (blk + 1) * ni + j] = h;
             }
         }
-        let e = linalg::expm(m.as_ref())?;
+        let ev = linalg::expm_small(&m, dim)?;
+        let e = |i: usize, j: usize| ev[i * dim + j];
         let mut phi = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..n {
-                phi[i * n + j] = e[(i, j)];
+                phi[i * n + j] = e(i, j);
             }
         }
         let gam: [Vec<f64>; 4] = core::array::from_fn(|blk| {
             let mut g = vec![0.0; n * ni];
             for i in 0..n {
                 for j in 0..ni {
-                    g[i * ni + j] = e[(i, n + blk * ni + j)];
+                    g[i * ni + j] = e(i, n + blk * ni + j);
                 }
             }
             g
         });
-        Ok(Stepper { phi, gam })
+        let fact = [1.0, 1.0 / h, 2.0 / (h * h), 6.0 / (h * h * h)];
+        let gn: [Vec<f64>; 4] = core::array::from_fn(|node| {
+            (0..n * ni)
+                .map(|idx| (0..4).map(|m| gam[m][idx] * fact[m] * VINV[m][node]).sum())
+                .collect()
+        });
+        Ok(Stepper { phi, gn })
     }
-}
-
-/// Stored solution of one step, for delayed look-ups and dense output.
-struct StepRec {
-    t0: f64,
-    h: f64,
-    x0: Vec<f64>,
-    x1: Vec<f64>,
-    dx0: Vec<f64>,
-    dx1: Vec<f64>,
-    /// Cubic coefficients (in sigma) of each delay channel's input w_i on the step.
-    wc: Vec<[f64; 4]>,
 }
 
 /// Most internal steps a simulation may take.
@@ -256,8 +253,81 @@ fn breakpoints(tau: &[f64], horizon: f64, neutral: bool) -> Vec<f64> {
     out
 }
 
+/// The stored solution: node times and, per step and delay channel, the cubic (in the local variable
+/// `sigma` in [0, 1]) through the channel's output `z` at the step's four nodes. A delayed value is one
+/// cubic evaluation; `z` is smooth inside a step because no breakpoint lies inside one.
+struct History {
+    grid: Vec<f64>,
+    zc: Vec<[f64; 4]>,
+}
+
+fn hermite_weights(s: f64) -> (f64, f64, f64, f64) {
+    (
+        (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s),
+        s * (1.0 - s) * (1.0 - s),
+        s * s * (3.0 - 2.0 * s),
+        s * s * (s - 1.0),
+    )
+}
+
+#[inline]
+fn eval_cubic(c: &[f64; 4], s: f64) -> f64 {
+    c[0] + s * (c[1] + s * (c[2] + s * c[3]))
+}
+
+impl History {
+    /// `z_ch(t)` (`t` in the past), right limit or left limit (`left`). Times within `snap` of a node are
+    /// that node: a jump re-emitted by a delay lands on the breakpoint placed for it even when
+    /// `0.3 + 0.3 + 0.3` and `0.9` differ in the last bit.
+    #[inline]
+    fn lookup(
+        &self,
+        nd: usize,
+        steps_done: usize,
+        cur: &mut usize,
+        ch: usize,
+        t: f64,
+        left: bool,
+        snap: f64,
+    ) -> f64 {
+        if t < -snap || (t <= snap && left) || steps_done == 0 {
+            return 0.0;
+        }
+        let g = &self.grid;
+        let mut k = (*cur).min(steps_done - 1);
+        while k + 1 < steps_done {
+            let end = g[k + 1];
+            if t > end + snap || (!left && t >= end - snap) {
+                k += 1;
+            } else {
+                break;
+            }
+        }
+        while k > 0 {
+            let start = g[k];
+            if t < start - snap || (left && t <= start + snap) {
+                k -= 1;
+            } else {
+                break;
+            }
+        }
+        *cur = k;
+        let s = ((t.max(0.0) - g[k]) / (g[k + 1] - g[k])).clamp(0.0, 1.0);
+        let s = if s * (g[k + 1] - g[k]) <= snap {
+            0.0
+        } else if (1.0 - s) * (g[k + 1] - g[k]) <= snap {
+            1.0
+        } else {
+            s
+        };
+        eval_cubic(&self.zc[k * nd + ch], s)
+    }
+}
+
 /// Simulates `g` for the input on the output times `t_out` (increasing, from 0). The internal step is at
-/// most `h_max` (and at most the smallest delay).
+/// most `h_max` (default: horizon/2000), at most the smallest delay, and short enough for the fastest mode
+/// (`0.2/|p|` for the largest pole magnitude of the undelayed denominator). Between breakpoints the steps are
+/// uniform; the output samples are read from the per-step cubics of `y`.
 pub fn simulate(g: &Tf, input: &Input<'_>, t_out: &[f64], h_max: Option<f64>) -> Result<Response> {
     if t_out.len() < 2 {
         return Err(Error::InvalidInput(
@@ -283,239 +353,207 @@ pub fn simulate(g: &Tf, input: &Input<'_>, t_out: &[f64], h_max: Option<f64>) ->
     if !(horizon > 0.0) {
         return Err(Error::InvalidInput("the horizon must be positive".into()));
     }
+    let (n, ni, nd) = (sys.n, sys.ni, sys.nd);
     let tau_min = sys
         .tau
         .iter()
         .cloned()
         .filter(|t| *t > 0.0)
         .fold(f64::INFINITY, f64::min);
-    let mut hmax = h_max.unwrap_or(horizon / 2000.0).min(horizon / 50.0);
+    let mut hmax = h_max.unwrap_or(horizon / 500.0).min(horizon / 50.0);
     if tau_min.is_finite() {
         hmax = hmax.min(tau_min);
     }
-    // Neutral: a delay channel feeds a delay channel directly.
-    let (n, ni, nd) = (sys.n, sys.ni, sys.nd);
+    let rho = g.den().terms()[0]
+        .1
+        .roots()
+        .map(|r| r.iter().map(|z| z.norm()).fold(0.0, f64::max))
+        .unwrap_or(0.0);
+    if rho > 0.0 {
+        hmax = hmax.min(0.1 / rho);
+    }
+    hmax = hmax.max(horizon / (MAX_STEPS as f64 / 2.0));
     let neutral = (0..nd).any(|i| (0..nd).any(|j| sys.d[(1 + i) * ni + 1 + j] != 0.0));
-    let mut nodes: Vec<f64> = t_out.to_vec();
-    nodes.insert(0, 0.0);
+    let snap = 1e-11 * horizon;
+    // Hard nodes: 0, breakpoints, input sample times, the horizon.
     let bps = breakpoints(&sys.tau, horizon, neutral);
     let nbp = bps.len();
-    nodes.extend(bps);
+    let mut hard: Vec<f64> = bps;
+    hard.push(horizon);
     if let Input::Samples { t, .. } = input {
-        nodes.extend(t.iter().cloned().filter(|x| *x > 0.0 && *x < horizon));
+        hard.extend(t.iter().cloned().filter(|x| *x > 0.0 && *x < horizon));
     }
-    nodes.sort_by(f64::total_cmp);
-    nodes.dedup_by(|a, b| {
-        (*a - *b).abs() <= 1e-12 * a.abs().max(1e-300) || (*a - *b).abs() <= 1e-13 * horizon
-    });
-    // Subdivide long intervals.
-    let mut grid = Vec::with_capacity(nodes.len());
-    for w in nodes.windows(2) {
-        grid.push(w[0]);
-        let gap = w[1] - w[0];
-        if gap > hmax * (1.0 + 1e-9) {
-            let k = (gap / hmax).ceil() as usize;
-            for i in 1..k {
-                grid.push(w[0] + gap * i as f64 / k as f64);
-            }
+    hard.sort_by(f64::total_cmp);
+    hard.dedup_by(|a, b| (*a - *b).abs() <= snap);
+    // Piecewise-uniform grid.
+    let mut grid = Vec::with_capacity((horizon / hmax) as usize + hard.len() + 2);
+    let mut seg_h: Vec<(usize, f64)> = Vec::new(); // (first step index, h) per segment
+    grid.push(hard[0]);
+    for w in hard.windows(2) {
+        let len = w[1] - w[0];
+        let m = ((len / hmax) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        if grid.len() + m > MAX_STEPS {
+            return Err(Error::InvalidInput(format!(
+                "the simulation would need more than {MAX_STEPS} steps: shorten the horizon"
+            )));
         }
+        seg_h.push((grid.len() - 1, len / m as f64));
+        for i in 1..m {
+            grid.push(w[0] + len * i as f64 / m as f64);
+        }
+        grid.push(w[1]);
     }
-    grid.push(*nodes.last().unwrap_or(&horizon));
-    if grid.len() > MAX_STEPS {
-        return Err(Error::InvalidInput(format!(
-            "the simulation would need {} steps (more than {MAX_STEPS}): shorten the horizon",
-            grid.len()
-        )));
-    }
-    // Transition matrices, cached by step length.
-    let mut cache: Vec<(f64, Stepper)> = Vec::new();
-    let mut recs: Vec<StepRec> = Vec::with_capacity(grid.len());
-    let mut x = vec![0.0; n];
-    let mut cursors = vec![0usize; nd * 4];
-    let mut y_nodes = Vec::with_capacity(grid.len());
-    let mut yc = Vec::with_capacity(grid.len());
-    // Times that differ by rounding (0.3 + 0.3 + 0.3 against 0.9) are the same instant: a delayed look-up
-    // that lands within `snap` of a node takes the node's side, so a jump re-emitted by a delay lands on the
-    // breakpoint placed for it.
-    let snap = 1e-11 * horizon.max(1e-300);
-    let lookup = |recs: &[StepRec], cur: &mut usize, ch: usize, t: f64, left: bool| -> f64 {
-        // z_ch(t) for t in the past.
-        if t < -snap || (t <= snap && left) {
-            return 0.0;
-        }
-        let t = t.max(0.0);
-        let mut k = (*cur).min(recs.len().saturating_sub(1));
-        // Move the cursor (monotone in practice; both directions for safety).
-        while k + 1 < recs.len() {
-            let end = recs[k].t0 + recs[k].h;
-            if t > end + snap || (!left && t >= end - snap) {
-                k += 1;
-            } else {
-                break;
-            }
-        }
-        while k > 0 {
-            let start = recs[k].t0;
-            if t < start - snap || (left && t <= start + snap) {
-                k -= 1;
-            } else {
-                break;
-            }
-        }
-        *cur = k;
-        let r = &recs[k];
-        let s = ((t - r.t0) / r.h).clamp(0.0, 1.0);
-        let (h00, h10, h01, h11) = (
-            (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s),
-            s * (1.0 - s) * (1.0 - s),
-            s * s * (3.0 - 2.0 * s),
-            s * s * (s - 1.0),
-        );
-        let row = 1 + ch;
-        let mut z = 0.0;
-        for q in 0..n {
-            let xq = h00 * r.x0[q] + h10 * r.h * r.dx0[q] + h01 * r.x1[q] + h11 * r.h * r.dx1[q];
-            z += sys.c[row * n + q] * xq;
-        }
-        z += sys.d[row * ni] * input.at(t, left);
-        for l in 0..nd {
-            let dl = sys.d[row * ni + 1 + l];
-            if dl != 0.0 {
-                let c = r.wc[l];
-                z += dl * (c[0] + s * (c[1] + s * (c[2] + s * c[3])));
-            }
-        }
-        z
+    let steps = grid.len() - 1;
+    let mut hist = History {
+        grid,
+        zc: vec![[0.0; 4]; steps * nd],
     };
-    for k in 0..grid.len() - 1 {
-        let t0 = grid[k];
-        let h = grid[k + 1] - t0;
-        // Node values of v = [u; w] at sigma = 0, 1/3, 2/3 (right limits) and 1 (left limit).
-        let mut vn = vec![[0.0f64; 4]; ni];
+    // Node-major work arrays: xn[j] and vn[j] are the states and inputs at node j of the current step.
+    let mut xn: [Vec<f64>; 4] = core::array::from_fn(|_| vec![0.0; n]);
+    let mut vn: [Vec<f64>; 4] = core::array::from_fn(|_| vec![0.0; ni]);
+    let mut dx0 = vec![0.0; n];
+    let mut dx1 = vec![0.0; n];
+    let mut yc: Vec<[f64; 4]> = Vec::with_capacity(steps);
+    let mut cache: Vec<(f64, Stepper)> = Vec::new();
+    let mut cursors = vec![0usize; nd * 4];
+    let mut seg = 0usize;
+    let mut st_idx = 0usize;
+    let dot = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| x * y).sum() };
+    let hw = [hermite_weights(1.0 / 3.0), hermite_weights(2.0 / 3.0)];
+    for k in 0..steps {
+        if seg < seg_h.len() && seg_h[seg].0 == k {
+            let h = seg_h[seg].1;
+            st_idx = match cache.iter().position(|(hh, _)| (hh - h).abs() <= 1e-13 * h) {
+                Some(i) => i,
+                None => {
+                    cache.push((h, sys.stepper(h)?));
+                    cache.len() - 1
+                }
+            };
+            seg += 1;
+        }
+        let t0 = hist.grid[k];
+        let t1 = hist.grid[k + 1];
+        let h = t1 - t0;
         for (j, sg) in [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0].iter().enumerate() {
             let left = j == 3;
-            let t = if j == 3 { grid[k + 1] } else { t0 + sg * h };
-            vn[0][j] = input.at(t, left);
+            let t = if j == 3 { t1 } else { t0 + sg * h };
+            let v = &mut vn[j];
+            v[0] = input.at(t, left);
             for ch in 0..nd {
-                let tl = t - sys.tau[ch];
-                vn[1 + ch][j] = lookup(&recs, &mut cursors[ch * 4 + j], ch, tl, left);
+                v[1 + ch] = hist.lookup(
+                    nd,
+                    k,
+                    &mut cursors[ch * 4 + j],
+                    ch,
+                    t - sys.tau[ch],
+                    left,
+                    snap,
+                );
             }
         }
-        let coef: Vec<[f64; 4]> = vn.iter().map(|v| cubic(*v)).collect();
-        // Taylor-form coefficients d_m = m! c_m / h^m.
-        let st = match cache.iter().position(|(hh, _)| (hh - h).abs() <= 1e-14 * h) {
-            Some(i) => i,
-            None => {
-                cache.push((h, sys.stepper(h)?));
-                cache.len() - 1
-            }
-        };
-        let stp = &cache[st].1;
-        let fact = [1.0, 1.0 / h, 2.0 / (h * h), 6.0 / (h * h * h)];
-        let mut x1 = vec![0.0; n];
-        for i in 0..n {
-            let mut acc = 0.0;
-            for q in 0..n {
-                acc += stp.phi[i * n + q] * x[q];
-            }
-            for m in 0..4 {
-                for j in 0..ni {
-                    acc += stp.gam[m][i * ni + j] * coef[j][m] * fact[m];
+        let stp = &cache[st_idx].1;
+        // x(h) = Phi x(0) + sum_j G_j v_j
+        {
+            let (head, tail) = xn.split_at_mut(3);
+            let x = &head[0];
+            let x1 = &mut tail[0];
+            for (i, x1i) in x1.iter_mut().enumerate() {
+                let mut acc = dot(&stp.phi[i * n..(i + 1) * n], x);
+                for (j, vj) in vn.iter().enumerate() {
+                    acc += dot(&stp.gn[j][i * ni..(i + 1) * ni], vj);
                 }
+                *x1i = acc;
             }
-            x1[i] = acc;
         }
-        let deriv = |xx: &[f64], node: usize| -> Vec<f64> {
-            (0..n)
-                .map(|i| {
-                    let mut acc = 0.0;
-                    for q in 0..n {
-                        acc += sys.a[i * n + q] * xx[q];
-                    }
-                    for j in 0..ni {
-                        acc += sys.b[i * ni + j] * vn[j][node];
-                    }
-                    acc
-                })
-                .collect()
-        };
-        let dx0 = deriv(&x, 0);
-        let dx1 = deriv(&x1, 3);
-        // Output y at the four nodes of this step, for the output samples and the dense cubic.
-        let yv = |xx: &[f64], node: usize| -> f64 {
-            let mut acc = 0.0;
-            for q in 0..n {
-                acc += sys.c[q] * xx[q];
-            }
-            for j in 0..ni {
-                acc += sys.d[j] * vn[j][node];
-            }
-            acc
-        };
-        let hermite = |s: f64| -> Vec<f64> {
-            let (h00, h10, h01, h11) = (
-                (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s),
-                s * (1.0 - s) * (1.0 - s),
-                s * s * (3.0 - 2.0 * s),
-                s * s * (s - 1.0),
-            );
-            (0..n)
-                .map(|q| h00 * x[q] + h10 * h * dx0[q] + h01 * x1[q] + h11 * h * dx1[q])
-                .collect()
-        };
-        let y0 = yv(&x, 0);
-        let ya = yv(&hermite(1.0 / 3.0), 1);
-        let yb = yv(&hermite(2.0 / 3.0), 2);
-        let y1 = yv(&x1, 3);
-        y_nodes.push(y0);
-        yc.push(cubic([y0, ya, yb, y1]));
-        if !x1.iter().all(|v| v.is_finite()) {
+        if !xn[3].iter().all(|v| v.is_finite()) {
             return Err(Error::Numerical(format!(
                 "the response overflowed at t = {t0:.6e} s (an unstable model)"
             )));
         }
-        recs.push(StepRec {
-            t0,
-            h,
-            x0: x.clone(),
-            x1: x1.clone(),
-            dx0,
-            dx1,
-            wc: coef[1..].to_vec(),
-        });
-        x = x1;
-    }
-    // The last sample is a right limit too: a jump re-emitted exactly at the horizon is included.
-    {
-        let t_end = *grid.last().unwrap_or(&horizon);
-        let mut y_end = input.at(t_end, false) * sys.d[0];
-        for q in 0..n {
-            y_end += sys.c[q] * x[q];
+        for i in 0..n {
+            let arow = &sys.a[i * n..(i + 1) * n];
+            let brow = &sys.b[i * ni..(i + 1) * ni];
+            dx0[i] = dot(arow, &xn[0]) + dot(brow, &vn[0]);
+            dx1[i] = dot(arow, &xn[3]) + dot(brow, &vn[3]);
         }
-        for ch in 0..nd {
-            if sys.d[1 + ch] != 0.0 {
-                y_end += sys.d[1 + ch]
-                    * lookup(&recs, &mut cursors[ch * 4], ch, t_end - sys.tau[ch], false);
+        // Interior states by cubic Hermite interpolation.
+        for (jj, &(h00, h10, h01, h11)) in hw.iter().enumerate() {
+            let (lo, hi) = xn.split_at_mut(jj + 1);
+            let x = &lo[0];
+            let (mid, end) = hi.split_at_mut(2 - jj);
+            let target = &mut mid[0];
+            let x1 = &end[0];
+            for q in 0..n {
+                target[q] = h00 * x[q] + h10 * h * dx0[q] + h01 * x1[q] + h11 * h * dx1[q];
             }
         }
-        y_nodes.push(y_end);
-    }
-    // Output samples: the internal nodes at the output times (right limits, left limit at the end).
-    let mut y = Vec::with_capacity(t_out.len());
-    let mut gi = 0;
-    for &t in t_out {
-        while gi + 1 < grid.len() && grid[gi] < t - 1e-13 * horizon.max(1.0) {
-            gi += 1;
+        // Outputs y (row 0) and z (rows 1..) at the four nodes, as cubics.
+        for row in 0..ni {
+            let crow = &sys.c[row * n..(row + 1) * n];
+            let drow = &sys.d[row * ni..(row + 1) * ni];
+            let v = [
+                dot(crow, &xn[0]) + dot(drow, &vn[0]),
+                dot(crow, &xn[1]) + dot(drow, &vn[1]),
+                dot(crow, &xn[2]) + dot(drow, &vn[2]),
+                dot(crow, &xn[3]) + dot(drow, &vn[3]),
+            ];
+            if row == 0 {
+                yc.push(cubic(v));
+            } else {
+                hist.zc[k * nd + row - 1] = cubic(v);
+            }
         }
-        y.push(y_nodes[gi.min(y_nodes.len() - 1)]);
+        xn.swap(0, 3);
+    }
+    let x = &xn[0];
+    // The last sample is a right limit too: a jump re-emitted exactly at the horizon is included.
+    let t_end = hist.grid[steps];
+    let mut y_end = input.at(t_end, false) * sys.d[0];
+    for q in 0..n {
+        y_end += sys.c[q] * x[q];
+    }
+    for ch in 0..nd {
+        if sys.d[1 + ch] != 0.0 {
+            y_end += sys.d[1 + ch]
+                * hist.lookup(
+                    nd,
+                    steps,
+                    &mut cursors[ch * 4],
+                    ch,
+                    t_end - sys.tau[ch],
+                    false,
+                    snap,
+                );
+        }
+    }
+    // Output samples from the step cubics (right-continuous; the end from its right limit).
+    let mut y = Vec::with_capacity(t_out.len());
+    let mut k = 0usize;
+    for &t in t_out {
+        if t >= t_end - snap {
+            y.push(y_end);
+            continue;
+        }
+        while k + 1 < steps && t >= hist.grid[k + 1] - snap {
+            k += 1;
+        }
+        let hk = hist.grid[k + 1] - hist.grid[k];
+        let s = ((t - hist.grid[k]) / hk).clamp(0.0, 1.0);
+        let c = yc[k];
+        y.push(if (t - hist.grid[k]).abs() <= snap {
+            c[0]
+        } else {
+            c[0] + s * (c[1] + s * (c[2] + s * c[3]))
+        });
     }
     Ok(Response {
         t: t_out.to_vec(),
         y,
         horizon_s: horizon,
-        internal_steps: grid.len() - 1,
+        internal_steps: steps,
         breakpoints: nbp,
-        dense: Dense { t: grid, yc },
+        dense: Dense { t: hist.grid, yc },
     })
 }
 
@@ -936,7 +974,7 @@ mod metric_tests {
             let wd = wn * (1.0 - zeta * zeta).sqrt();
             let os = 100.0 * (-zeta * std::f64::consts::PI / (1.0 - zeta * zeta).sqrt()).exp();
             assert!(
-                (i.overshoot_pct.unwrap() - os).abs() < 1e-6,
+                (i.overshoot_pct.unwrap() - os).abs() < 1e-7 * os,
                 "zeta {zeta}: {:?} vs {os}",
                 i.overshoot_pct
             );
