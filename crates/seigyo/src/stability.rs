@@ -185,16 +185,26 @@ pub fn characteristic_roots(q: &QuasiPoly, count: usize) -> Result<Characteristi
     } else {
         None
     };
-    let mut order = (12 + 3 * count).min(120);
+    // One delay: the far roots lie on the branches of the logarithm (below), so a low Padé order
+    // suffices for the roots near the origin; with several delays the Padé model has to reach them all.
+    let single = q.terms().len() == 2;
+    let mut order = if single {
+        (8 + count).min(60)
+    } else {
+        (12 + 3 * count).min(120)
+    };
     let mut best: Option<(Vec<Root>, bool)> = None;
     for _attempt in 0..4 {
-        let cands = pade_candidates(q, order)?;
         let radius = 0.5 * order as f64 / tau_max.max(1e-300);
+        let mut cands: Vec<C64> = pade_candidates(q, order)?
+            .into_iter()
+            .filter(|c| c.norm() <= radius)
+            .collect();
+        if single {
+            cands.extend(branch_candidates(q, count + 4));
+        }
         let mut found: Vec<Root> = Vec::new();
         for c in cands {
-            if c.norm() > radius {
-                continue;
-            }
             if let Some((s, res)) = newton(q, &dq, c) {
                 if res < 1e-9
                     && !found
@@ -312,6 +322,40 @@ pub fn characteristic_roots(q: &QuasiPoly, count: usize) -> Result<Characteristi
         pade_order: order,
         notes,
     })
+}
+
+/// Candidates on the branches of the logarithm for `p0(s) + p1(s) e^{-tau s} = 0`:
+/// `s = (2 pi j m - Ln(-p0(s)/p1(s)))/tau` for `m = 0, 1, ..., branches`, by fixed-point iteration (a
+/// contraction for large `|s|`, where the far roots of a delay equation lie; Bellman & Cooke 1963, ch. 12).
+/// The upper half-plane suffices (conjugates are added later).
+fn branch_candidates(q: &QuasiPoly, branches: usize) -> Vec<C64> {
+    let [(_, p0), (tau, p1)] = q.terms() else {
+        return Vec::new();
+    };
+    let tau = *tau;
+    let mut out = Vec::with_capacity(branches + 1);
+    for m in 0..=branches {
+        let mut s = C64::new(
+            0.0,
+            2.0 * core::f64::consts::PI * m as f64 / tau + 1.0 / tau,
+        );
+        for _ in 0..40 {
+            let r = -p0.eval_c(s) / p1.eval_c(s);
+            if !(r.norm() > 0.0) || !r.re.is_finite() {
+                break;
+            }
+            let next = (C64::new(0.0, 2.0 * core::f64::consts::PI * m as f64) - r.ln()) / tau;
+            let done = (next - s).norm() <= 1e-10 * next.norm().max(1.0);
+            s = next;
+            if done {
+                break;
+            }
+        }
+        if s.re.is_finite() && s.im.is_finite() {
+            out.push(s);
+        }
+    }
+    out
 }
 
 /// Roots of the Padé-cleared polynomial `sum_k p_k(s) P(-tau_k s) prod_{j != k} P(tau_j s)`.
