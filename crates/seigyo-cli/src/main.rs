@@ -93,6 +93,12 @@ enum Cmd {
         /// Rise-time thresholds LO,HI as fractions.
         #[arg(long, default_value = "0.1,0.9", allow_hyphen_values = true)]
         rise: String,
+        /// A controller C: EXPR is then the plant G of the loop u = C (r - y), and the output adds u(t).
+        #[arg(long)]
+        controller: Option<String>,
+        /// With --controller: the response to a unit step disturbance at the plant input instead of r.
+        #[arg(long)]
+        disturbance: bool,
     },
     /// Impulse response with the exact delays (a strictly proper model).
     Impulse {
@@ -334,7 +340,17 @@ fn run(cmd: Cmd) -> Out {
             points,
             settling_band,
             rise,
-        } => step_cmd(&expr, t_final, points, settling_band, &rise),
+            controller,
+            disturbance,
+        } => step_cmd(
+            &expr,
+            t_final,
+            points,
+            settling_band,
+            &rise,
+            controller.as_deref(),
+            disturbance,
+        ),
         Cmd::Impulse {
             expr,
             t_final,
@@ -680,8 +696,16 @@ fn check_t_final(t: Option<f64>) -> Result<(), Failure> {
     Ok(())
 }
 
-fn step_cmd(e: &str, t_final: Option<f64>, points: usize, band: f64, rise: &str) -> Out {
-    use seigyo::time::{StepOptions, step_analysis};
+fn step_cmd(
+    e: &str,
+    t_final: Option<f64>,
+    points: usize,
+    band: f64,
+    rise: &str,
+    controller: Option<&str>,
+    disturbance: bool,
+) -> Out {
+    use seigyo::time::{LoopInput, StepOptions, loop_step, step_analysis};
     check_points(points)?;
     check_t_final(t_final)?;
     let rise = parse_rise(rise)?;
@@ -690,19 +714,38 @@ fn step_cmd(e: &str, t_final: Option<f64>, points: usize, band: f64, rise: &str)
             "--settling-band must be a fraction in (0, 1), got {band}"
         )));
     }
+    if disturbance && controller.is_none() {
+        return Err(usage("--disturbance needs --controller C: the plant input must be known (EXPR is then the plant)".into()));
+    }
     let g = parse_model(e)?;
-    let a = step_analysis(
-        &g,
-        t_final,
-        points,
-        &StepOptions {
-            settling_band: band,
-            rise,
-        },
-    )?;
+    let opts = StepOptions {
+        settling_band: band,
+        rise,
+    };
+    let (a, u) = match controller {
+        Some(c) => {
+            let c = parse_model(c)?;
+            let which = if disturbance {
+                LoopInput::InputDisturbance
+            } else {
+                LoopInput::Reference
+            };
+            let r = loop_step(&g, &c, which, t_final, points, &opts)?;
+            (r.output, Some(r.u))
+        }
+        None => (step_analysis(&g, t_final, points, &opts)?, None),
+    };
     let mut v = serde_json::to_value(&a.info).map_err(internal)?;
     v["t"] = json!(a.response.t);
     v["y"] = Value::Array(a.response.y.iter().map(|y| finite(*y)).collect());
+    if let Some(u) = &u {
+        v["u"] = Value::Array(u.iter().map(|x| finite(*x)).collect());
+        v["input"] = json!(if disturbance {
+            "input_disturbance"
+        } else {
+            "reference"
+        });
+    }
     v["horizon_auto"] = json!(a.horizon_auto);
     v["spectral_abscissa"] = finite(a.spectral_abscissa);
     let i = &a.info;

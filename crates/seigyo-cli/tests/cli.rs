@@ -281,6 +281,49 @@ fn time_commands_json_fields() {
 }
 
 #[test]
+fn loop_step_with_controller_and_disturbance() {
+    let v = json(&[
+        "step",
+        "exp(-0.1*s)/(0.5*s+1)",
+        "--controller",
+        "0.8*(s+2)/s",
+        "--t-final",
+        "20",
+        "--points",
+        "201",
+    ]);
+    let u = v["u"].as_array().unwrap();
+    assert_eq!(u.len(), 201);
+    assert!((u[0].as_f64().unwrap() - 0.8).abs() < 1e-9, "u(0+) = Kp");
+    assert!((v["steady_state"].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    assert_eq!(v["input"], "reference");
+    let v = json(&[
+        "step",
+        "exp(-0.1*s)/(0.5*s+1)",
+        "--controller",
+        "0.8*(s+2)/s",
+        "--disturbance",
+        "--t-final",
+        "30",
+    ]);
+    assert_eq!(v["input"], "input_disturbance");
+    assert!(
+        v["y"]
+            .as_array()
+            .unwrap()
+            .last()
+            .unwrap()
+            .as_f64()
+            .unwrap()
+            .abs()
+            < 1e-6
+    );
+    let (code, _, err) = seigyo(&["step", "1/(s+1)", "--controller", "1 + 1/s + 0.1*s"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("derivative"), "{err}");
+}
+
+#[test]
 fn time_commands_bad_input() {
     let dir = std::env::temp_dir().join(format!("seigyo-cli-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -395,6 +438,19 @@ fn time_commands_bad_input() {
             "count",
         ),
         (vec!["roots".into(), "1/(1 + s*exp(-s))".into()], "advanced"),
+        (
+            vec!["step".into(), "1/(s+1)".into(), "--disturbance".into()],
+            "controller",
+        ),
+        (
+            vec![
+                "step".into(),
+                "1/(s+1)".into(),
+                "--controller".into(),
+                "1/(".into(),
+            ],
+            "expected",
+        ),
     ];
     for (args, needle) in cases {
         let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();

@@ -1026,3 +1026,125 @@ mod metric_tests {
         }
     }
 }
+
+// -------------------------------------------------------------------------------------------------------
+// Loops: plant and controller
+// -------------------------------------------------------------------------------------------------------
+
+/// Which step enters the unity-feedback loop `u = C (r - y)`, `y = G (u + d)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LoopInput {
+    /// A unit reference step `r`: `y = CG/(1+CG) r`, `u = C/(1+CG) r`.
+    Reference,
+    /// A unit step `d` at the plant input: `y = G/(1+CG) d`, `u = -CG/(1+CG) d` (the controller's output).
+    InputDisturbance,
+}
+
+/// Output and control signal of a loop, both simulated with the exact delays.
+#[derive(Clone, Debug, Serialize)]
+pub struct LoopStep {
+    /// The output response and its metrics.
+    pub output: StepAnalysis,
+    /// The control signal on the same times.
+    pub u: Vec<f64>,
+}
+
+/// Step response of the loop of plant `g` and controller `c` to a reference or input-disturbance step,
+/// with the control signal. A controller with an ideal derivative makes `u` improper (an impulse at each
+/// step): that is refused with the explanation, as for any improper model.
+pub fn loop_step(
+    g: &Tf,
+    c: &Tf,
+    which: LoopInput,
+    t_final: Option<f64>,
+    points: usize,
+    opt: &StepOptions,
+) -> Result<LoopStep> {
+    let l = c.mul(g)?;
+    let (y_tf, u_tf) = match which {
+        LoopInput::Reference => (l.feedback_unity()?, c.feedback(g)?),
+        LoopInput::InputDisturbance => (g.feedback(c)?, l.feedback_unity()?.neg()),
+    };
+    if !u_tf.is_proper() {
+        return Err(Error::Unsupported(format!(
+            "the control signal u = {u_tf} is improper: the controller's ideal derivative puts an impulse into u at the step; add a derivative filter (Td*s/(Td/N*s + 1))"
+        )));
+    }
+    let mut output = step_analysis(&y_tf, t_final, points, opt)?;
+    if which == LoopInput::InputDisturbance {
+        // The output should return to 0: metrics measured against the reference are meaningless here; the
+        // peak deviation and the integrals of |y| are what matter.
+        output.info.notes.push("input-disturbance response: y should return to 0; rise/overshoot refer to the move from 0 to the final value".into());
+    }
+    let u = simulate(
+        &u_tf,
+        &Input::Step,
+        &output.response.t,
+        Some(output.response.horizon_s / 500.0),
+    )?
+    .y;
+    Ok(LoopStep { output, u })
+}
+
+#[cfg(test)]
+mod loop_tests {
+    use super::*;
+    use crate::expr::parse;
+
+    /// PI on a first-order plant without delay: `u(0+) = Kp`, `u -> 1/G(0) = 1`; the disturbance response of
+    /// an integrating controller returns to 0.
+    #[test]
+    fn control_signal_and_disturbance() {
+        let g = parse("exp(-0.1*s)/(0.5*s+1)").unwrap();
+        let c = parse("0.8*(s+2)/s").unwrap(); // Kp = 0.8, Ki = 1.6
+        let r = loop_step(
+            &g,
+            &c,
+            LoopInput::Reference,
+            Some(20.0),
+            2001,
+            &StepOptions::default(),
+        )
+        .unwrap();
+        assert!((r.u[0] - 0.8).abs() < 1e-9, "u(0+) = Kp: {}", r.u[0]);
+        assert!(
+            (r.u.last().unwrap() - 1.0).abs() < 1e-6,
+            "u(inf) = 1/G(0): {}",
+            r.u.last().unwrap()
+        );
+        // Before the delay has passed, u = Kp (1 + Ki/Kp t) = 0.8 + 1.6 t exactly.
+        for (t, u) in r.output.response.t.iter().zip(&r.u) {
+            if *t < 0.1 - 1e-12 {
+                assert!((u - (0.8 + 1.6 * t)).abs() < 1e-9, "t={t}: {u}");
+            }
+        }
+        let d = loop_step(
+            &g,
+            &c,
+            LoopInput::InputDisturbance,
+            Some(30.0),
+            3001,
+            &StepOptions::default(),
+        )
+        .unwrap();
+        assert!(d.output.response.y.last().unwrap().abs() < 1e-6);
+        assert!(
+            (d.u.last().unwrap() + 1.0).abs() < 1e-6,
+            "the controller cancels the disturbance: {}",
+            d.u.last().unwrap()
+        );
+        // ideal derivative: refused with the explanation
+        let pid = parse("1 + 1/s + 0.1*s").unwrap();
+        let e = loop_step(
+            &g,
+            &pid,
+            LoopInput::Reference,
+            Some(5.0),
+            100,
+            &StepOptions::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("derivative"), "{e}");
+    }
+}
