@@ -135,3 +135,44 @@ fn neutral_radius_at_least_one() {
             || r.spectral_abscissa > 1.5f64.ln() / 0.5
     );
 }
+
+/// The roots' verdict against the Nyquist count on many random loops with one or two delays (lags, leads,
+/// integrators, unstable poles, biproper neutral loops). Loops too close to the stability boundary to be
+/// classified in floating point (spectral abscissa within 1e-6 of 0) are skipped.
+#[test]
+fn verdict_agrees_with_nyquist_on_random_loops() {
+    let mut seed = 0x1234_5678_9abc_def1u64;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut checked = 0;
+    for _ in 0..150 {
+        let k = 0.1 + 5.0 * rnd();
+        let a = -0.5 + 3.0 * rnd();
+        let t1 = 0.05 + rnd();
+        let l1 = 0.02 + rnd();
+        let e = match (rnd() * 5.0) as usize {
+            0 => format!("{k}*exp(-{l1}*s)/(s+{a})"),
+            1 => format!("{k}*exp(-{l1}*s)/(s*({t1}*s+1))"),
+            2 => format!("{k}*({t1}*s+1)*exp(-{l1}*s)/((s+{a})*(0.3*s+1))"),
+            3 => format!("{}*(s+{})/(s+{})*exp(-{l1}*s)", 0.9 * rnd(), 0.5 + rnd(), 0.5 + rnd()),
+            _ => format!("{k}*exp(-{l1}*s)/((s+1)*({t1}*s+1)) + 0.3*exp(-{}*s)/(s+2)", 0.5 * l1 + 0.01),
+        };
+        let l = parse(&e).unwrap();
+        let cl = l.feedback_unity().unwrap();
+        let r = characteristic_roots(cl.den(), 4).unwrap();
+        if r.spectral_abscissa.abs() < 1e-6 {
+            continue;
+        }
+        let ny = nyquist_stability(&l).unwrap();
+        assert_eq!(r.stable, ny.stable, "{e}: abscissa {}, nyquist {:?}", r.spectral_abscissa, ny);
+        // The verdict came from the computed roots themselves, not from the count overriding them.
+        assert!(!r.notes.iter().any(|n| n.contains("count finds")), "{e}: {:?}", r.notes);
+        assert_eq!(r.stable, r.roots[0].re < 0.0 && r.neutral_radius.map(|x| x < 1.0).unwrap_or(true), "{e}");
+        checked += 1;
+    }
+    assert!(checked > 120, "{checked}");
+}
