@@ -13,9 +13,11 @@
 //! | [`expr`] | the plant-expression parser of the conventions |
 //! | [`routh`] | the Routh–Hurwitz table |
 //! | [`freq`] | frequency response, Bode/Nyquist data, margins, sensitivity, Nyquist stability |
+//! | [`time`] | time responses with exact delays, step metrics, loops with their control signal |
+//! | [`stability`] | rightmost characteristic roots of delay equations, neutral radius, Lambert W |
 //!
-//! Later issues add time responses, discretization, PID, CDM, robust design and identification as
-//! sibling modules on the same types.
+//! Later issues add discretization, PID, CDM, robust design and identification as sibling modules on the
+//! same types.
 //!
 //! Conventions (units, coefficient order, JSON field names) are those of `docs/conventions.md`: coefficients in
 //! descending powers, time in seconds, angular frequency in rad/s, phase in degrees.
