@@ -119,6 +119,32 @@ enum Cmd {
         #[arg(long)]
         input: std::path::PathBuf,
     },
+    /// Padé approximant of exp(-T s) (`--delay T --num M --den N`), or a model with every delay replaced
+    /// (`EXPR --order N [--num M]`).
+    Pade {
+        /// A model whose delays are replaced.
+        expr: Option<String>,
+        /// The delay T (s), for the approximant alone.
+        #[arg(long, allow_hyphen_values = true)]
+        delay: Option<f64>,
+        /// Numerator order M.
+        #[arg(long)]
+        num: Option<usize>,
+        /// Denominator order N.
+        #[arg(long)]
+        den: Option<usize>,
+        /// Order N = M for a model (the same for every delay).
+        #[arg(long)]
+        order: Option<usize>,
+    },
+    /// Kitamori's denominator series: the Maclaurin coefficients a0, a1, ... of 1/G(s), delay included.
+    Series {
+        /// A model expression.
+        expr: String,
+        /// Number of coefficients.
+        #[arg(long, default_value_t = 6)]
+        terms: usize,
+    },
     /// The rightmost roots of the characteristic (quasi-)polynomial and the stability verdict.
     Roots {
         /// A model expression; for feedback(...), the closed loop's characteristic equation.
@@ -357,6 +383,14 @@ fn run(cmd: Cmd) -> Out {
             points,
         } => impulse_cmd(&expr, t_final, points),
         Cmd::Lsim { expr, input } => lsim_cmd(&expr, &input),
+        Cmd::Pade {
+            expr,
+            delay,
+            num,
+            den,
+            order,
+        } => pade_cmd(expr.as_deref(), delay, num, den, order),
+        Cmd::Series { expr, terms } => series_cmd(&expr, terms),
         Cmd::Roots { expr, count } => roots_cmd(&expr, count),
     }
 }
@@ -954,4 +988,77 @@ fn roots_cmd(e: &str, count: usize) -> Out {
         s += &format!("\nnote: {n}");
     }
     Ok((v, s))
+}
+
+fn pade_cmd(
+    expr: Option<&str>,
+    delay: Option<f64>,
+    num: Option<usize>,
+    den: Option<usize>,
+    order: Option<usize>,
+) -> Out {
+    use seigyo::approx;
+    match (expr, delay) {
+        (Some(_), Some(_)) => Err(usage(
+            "give either a model EXPR or --delay T, not both".into(),
+        )),
+        (None, None) => Err(usage(
+            "give a model EXPR (with --order N) or --delay T --num M --den N".into(),
+        )),
+        (None, Some(t)) => {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(usage(format!(
+                    "--delay must be a nonnegative time in seconds, got {t}"
+                )));
+            }
+            let n = den
+                .or(order)
+                .ok_or_else(|| usage("--den N (the denominator order) is required".into()))?;
+            let m = num.unwrap_or(n);
+            let (p, q) = approx::pade_delay(t, m, n)?;
+            let valid = approx::pade_valid_wt(m, n, 0.1)?;
+            let v = json!({"num": p.coeffs(), "den": q.coeffs(), "delay_s": t, "orders": [m, n],
+                "valid_w_rad_s": if t > 0.0 { finite(valid / t) } else { Value::Null }});
+            let s = format!(
+                "exp(-{t}*s) ~ ({p})/({q})\n[{m}/{n}] Padé approximant: |error| < 0.1 for w < {} rad/s",
+                if t > 0.0 {
+                    fmt(valid / t)
+                } else {
+                    "inf".into()
+                }
+            );
+            Ok((v, s))
+        }
+        (Some(e), None) => {
+            let n = order
+                .or(den)
+                .ok_or_else(|| usage("--order N is required with a model".into()))?;
+            let g = parse_model(e)?;
+            let r = approx::pade(&g, n, num)?;
+            let v = serde_json::to_value(&r).map_err(internal)?;
+            let mut s = format!("{}", r.model);
+            for w in &r.warnings {
+                s += &format!("\nnote: {w}");
+            }
+            Ok((v, s))
+        }
+    }
+}
+
+fn series_cmd(e: &str, terms: usize) -> Out {
+    if !(1..=200).contains(&terms) {
+        return Err(usage(format!(
+            "--terms must be between 1 and 200, got {terms}"
+        )));
+    }
+    let g = parse_model(e)?;
+    let a = seigyo::approx::denominator_series(&g, terms - 1)?;
+    let v = json!({"coefficients": a});
+    let s = a
+        .iter()
+        .enumerate()
+        .map(|(k, c)| format!("a{k} = {}", fmt(*c)))
+        .collect::<Vec<_>>()
+        .join("\n");
+    Ok((v, format!("1/G(s) = a0 + a1 s + a2 s^2 + ...\n{s}")))
 }

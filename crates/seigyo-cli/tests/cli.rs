@@ -463,3 +463,39 @@ fn time_commands_bad_input() {
         );
     }
 }
+
+#[test]
+fn pade_and_series_commands() {
+    // [1/1]: (1 - T s/2)/(1 + T s/2)
+    let v = json(&["pade", "--delay", "0.2", "--num", "1", "--den", "1"]);
+    assert_eq!(v["num"], serde_json::json!([-0.1, 1.0]));
+    assert_eq!(v["den"], serde_json::json!([0.1, 1.0]));
+    let v = json(&["pade", "exp(-0.1*s)/(0.1*s+1)", "--order", "2"]);
+    assert_eq!(v["den"].as_array().unwrap().len(), 4);
+    assert_eq!(v["delays_replaced_s"], serde_json::json!([0.1]));
+    let v = json(&["series", "2*exp(-0.3*s)/(0.7*s+1)", "--terms", "3"]);
+    // 1/G = (1 + 0.7 s) e^{0.3 s}/2: a0 = 0.5, a1 = (0.3 + 0.7)/2, a2 = (0.045 + 0.21)/2
+    let a: Vec<f64> = v["coefficients"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(
+        (a[0] - 0.5).abs() < 1e-15 && (a[1] - 0.5).abs() < 1e-15 && (a[2] - 0.1275).abs() < 1e-15,
+        "{a:?}"
+    );
+    for bad in [
+        vec!["pade"],
+        vec!["pade", "--delay", "-1", "--den", "2"],
+        vec!["pade", "--delay", "1"],
+        vec!["pade", "1/(s+1)"],
+        vec!["pade", "--delay", "1", "--den", "1000"],
+        vec!["series", "s/(s+1)"],
+        vec!["series", "1/(s+1)", "--terms", "0"],
+    ] {
+        let (code, _, err) = seigyo(&bad);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+        assert!(!err.contains("panicked"));
+    }
+}

@@ -8,6 +8,7 @@
 //! | [`linalg`] | matrices, eigenvalues, SVD, solves (faer; the home of later Schur/Riccati code) |
 //! | [`poly`] | polynomials: arithmetic, roots, minreal, Diophantine equations |
 //! | [`delay`] | quasi-polynomials `sum p_k(s) exp(-tau_k s)`: delays kept exact |
+//! | [`approx`] | Padé approximants of any order, `pade(model)`, Kitamori's denominator series |
 //! | [`tf`] | SISO transfer functions with exact dead time |
 //! | [`ss`] | MIMO state space, realizations, and the internal-delay (LFT) form |
 //! | [`expr`] | the plant-expression parser of the conventions |
@@ -25,6 +26,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod approx;
 pub mod delay;
 pub mod error;
 pub mod expr;

@@ -158,8 +158,16 @@ fn verdict_agrees_with_nyquist_on_random_loops() {
             0 => format!("{k}*exp(-{l1}*s)/(s+{a})"),
             1 => format!("{k}*exp(-{l1}*s)/(s*({t1}*s+1))"),
             2 => format!("{k}*({t1}*s+1)*exp(-{l1}*s)/((s+{a})*(0.3*s+1))"),
-            3 => format!("{}*(s+{})/(s+{})*exp(-{l1}*s)", 0.9 * rnd(), 0.5 + rnd(), 0.5 + rnd()),
-            _ => format!("{k}*exp(-{l1}*s)/((s+1)*({t1}*s+1)) + 0.3*exp(-{}*s)/(s+2)", 0.5 * l1 + 0.01),
+            3 => format!(
+                "{}*(s+{})/(s+{})*exp(-{l1}*s)",
+                0.9 * rnd(),
+                0.5 + rnd(),
+                0.5 + rnd()
+            ),
+            _ => format!(
+                "{k}*exp(-{l1}*s)/((s+1)*({t1}*s+1)) + 0.3*exp(-{}*s)/(s+2)",
+                0.5 * l1 + 0.01
+            ),
         };
         let l = parse(&e).unwrap();
         let cl = l.feedback_unity().unwrap();
@@ -168,10 +176,22 @@ fn verdict_agrees_with_nyquist_on_random_loops() {
             continue;
         }
         let ny = nyquist_stability(&l).unwrap();
-        assert_eq!(r.stable, ny.stable, "{e}: abscissa {}, nyquist {:?}", r.spectral_abscissa, ny);
+        assert_eq!(
+            r.stable, ny.stable,
+            "{e}: abscissa {}, nyquist {:?}",
+            r.spectral_abscissa, ny
+        );
         // The verdict came from the computed roots themselves, not from the count overriding them.
-        assert!(!r.notes.iter().any(|n| n.contains("count finds")), "{e}: {:?}", r.notes);
-        assert_eq!(r.stable, r.roots[0].re < 0.0 && r.neutral_radius.map(|x| x < 1.0).unwrap_or(true), "{e}");
+        assert!(
+            !r.notes.iter().any(|n| n.contains("count finds")),
+            "{e}: {:?}",
+            r.notes
+        );
+        assert_eq!(
+            r.stable,
+            r.roots[0].re < 0.0 && r.neutral_radius.map(|x| x < 1.0).unwrap_or(true),
+            "{e}"
+        );
         checked += 1;
     }
     assert!(checked > 120, "{checked}");
