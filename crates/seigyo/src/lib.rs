@@ -28,6 +28,7 @@
 
 pub mod approx;
 pub mod delay;
+pub mod discrete;
 pub mod error;
 pub mod expr;
 pub mod freq;

@@ -39,3 +39,63 @@ fn margins_match_python_control() {
         );
     }
 }
+
+/// c2d against scipy 1.x `cont2discrete` (zoh, foh, impulse, bilinear, euler, backward_diff) and
+/// python-control `sample_system` (matched, prewarped tustin), stored in `fixtures/c2d_scipy_control.json`
+/// with its script `fixtures/make_c2d.py`. Compared as transfer functions (denominator monic).
+#[test]
+fn c2d_matches_scipy_and_python_control() {
+    use seigyo::discrete::{FractionalDelay, Method, c2d};
+    let text = include_str!("fixtures/c2d_scipy_control.json");
+    let v: serde_json::Value = serde_json::from_str(text).unwrap();
+    let cases = v["cases"].as_array().unwrap();
+    assert!(cases.len() >= 90);
+    let vec = |x: &serde_json::Value| -> Vec<f64> {
+        x.as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_f64().unwrap())
+            .collect()
+    };
+    for c in cases {
+        let g = Tf::rational(Poly::new(vec(&c["num"])), Poly::new(vec(&c["den"]))).unwrap();
+        let ts = c["ts"].as_f64().unwrap();
+        let name = c["method"].as_str().unwrap();
+        let method = match name {
+            "bilinear" => Method::Tustin,
+            "euler" => Method::Forward,
+            "backward_diff" => Method::Backward,
+            "prewarp" => Method::Prewarp(c["w"].as_f64().unwrap()),
+            other => Method::parse(other, None).unwrap(),
+        };
+        let r = c2d(&g, ts, method, FractionalDelay::Thiran).unwrap();
+        let (want_n, want_d) = (vec(&c["dnum"]), vec(&c["dden"]));
+        let ours_n = r.tf.num.coeffs().to_vec();
+        let ours_d = r.tf.den.coeffs().to_vec();
+        // Same transfer function: compare values at several points (robust to a common factor z and
+        // trailing-zero conventions), and the coefficients when the lengths agree.
+        let ev = |p: &[f64], z: seigyo::C64| {
+            p.iter().fold(seigyo::C64::new(0.0, 0.0), |a, &c| a * z + c)
+        };
+        for z in [
+            seigyo::C64::new(0.3, 0.4),
+            seigyo::C64::new(-0.7, 0.2),
+            seigyo::C64::new(1.5, -0.5),
+        ] {
+            let a = ev(&ours_n, z) / ev(&ours_d, z);
+            let b = ev(&want_n, z) / ev(&want_d, z);
+            assert!(
+                (a - b).norm() <= 1e-9 * b.norm().max(1e-3),
+                "{name} ts={ts} {g}: {a} vs {b}"
+            );
+        }
+        if ours_d.len() == want_d.len() {
+            for (x, y) in ours_d.iter().zip(&want_d) {
+                assert!(
+                    (x - y).abs() <= 1e-10 * y.abs().max(1.0),
+                    "{name} ts={ts} {g}: den {ours_d:?} vs {want_d:?}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,635 @@
+//! Discretization: `c2d` and `d2c` for transfer functions and state space.
+//!
+//! Methods (names as in MATLAB/python-control): zero-order hold, first-order (triangle) hold, impulse
+//! invariant, forward and backward Euler, Tustin, Tustin prewarped at a frequency, matched pole–zero.
+//! Delays: whole samples exactly (`z^-d`); a fractional part exactly under zero-order hold (the modified
+//! z-transform: Åström & Wittenmark, *Computer-Controlled Systems*, 3rd ed., §2.3), and under the other
+//! methods by a first-order Thiran all-pass or by rounding to whole samples (said in the result).
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::linalg::{self, C64, Mat};
+use crate::poly::Poly;
+use crate::ss::StateSpace;
+use crate::tf::Tf;
+
+/// A discrete-time SISO transfer function in `z` (descending powers), with its sample time.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DiscreteTf {
+    /// Numerator in `z`, descending.
+    #[serde(serialize_with = "ser_poly")]
+    pub num: Poly,
+    /// Denominator in `z`, descending (leading coefficient 1).
+    #[serde(serialize_with = "ser_poly")]
+    pub den: Poly,
+    /// Sample time (s).
+    pub ts: f64,
+}
+
+fn ser_poly<S: serde::Serializer>(p: &Poly, s: S) -> core::result::Result<S::Ok, S::Error> {
+    use serde::Serialize;
+    p.coeffs().serialize(s)
+}
+
+impl DiscreteTf {
+    /// `num/den` normalised so that the denominator's leading coefficient is 1.
+    pub fn new(num: Poly, den: Poly, ts: f64) -> Result<Self> {
+        if den.is_zero() {
+            return Err(Error::InvalidInput("zero denominator".into()));
+        }
+        if !(ts.is_finite() && ts > 0.0) {
+            return Err(Error::InvalidInput(format!(
+                "the sample time must be positive, got {ts}"
+            )));
+        }
+        let k = den.leading();
+        Ok(DiscreteTf {
+            num: num.scale(1.0 / k),
+            den: den.scale(1.0 / k),
+            ts,
+        })
+    }
+
+    /// `H(z)` at a complex point.
+    pub fn eval(&self, z: C64) -> C64 {
+        self.num.eval_c(z) / self.den.eval_c(z)
+    }
+
+    /// Frequency response `H(e^{j w T})`.
+    pub fn eval_w(&self, w: f64) -> C64 {
+        self.eval(C64::new(0.0, w * self.ts).exp())
+    }
+
+    /// DC gain `H(1)`, `None` for a pole at `z = 1`.
+    pub fn dc_gain(&self) -> Option<f64> {
+        let d = self.den.eval(1.0);
+        if d == 0.0 {
+            None
+        } else {
+            Some(self.num.eval(1.0) / d)
+        }
+    }
+}
+
+/// A discretization method.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Zero-order hold.
+    Zoh,
+    /// First-order (triangle, non-causal) hold.
+    Foh,
+    /// Impulse invariance scaled by the sample time: `h_d[k] = T h(kT)`.
+    Impulse,
+    /// Forward Euler, `s = (z - 1)/T`.
+    Forward,
+    /// Backward Euler (backward difference), `s = (z - 1)/(T z)`.
+    Backward,
+    /// Tustin (bilinear), `s = (2/T)(z - 1)/(z + 1)`.
+    Tustin,
+    /// Tustin prewarped at `w` rad/s: `s = (w / tan(w T/2)) (z - 1)/(z + 1)`.
+    Prewarp(f64),
+    /// Matched pole–zero: `z = e^{sT}` for poles and finite zeros, DC gain matched.
+    Matched,
+}
+
+impl Method {
+    /// Parses `zoh|foh|impulse|forward|backward|tustin|prewarp|matched` (prewarp needs its frequency).
+    pub fn parse(name: &str, prewarp_rad_s: Option<f64>) -> Result<Method> {
+        Ok(match name {
+            "zoh" => Method::Zoh,
+            "foh" => Method::Foh,
+            "impulse" => Method::Impulse,
+            "forward" | "euler" => Method::Forward,
+            "backward" => Method::Backward,
+            "tustin" | "bilinear" => Method::Tustin,
+            "matched" => Method::Matched,
+            "prewarp" => match prewarp_rad_s {
+                Some(w) if w.is_finite() && w > 0.0 => Method::Prewarp(w),
+                Some(w) => {
+                    return Err(Error::InvalidInput(format!(
+                        "the prewarp frequency must be positive, got {w}"
+                    )));
+                }
+                None => {
+                    return Err(Error::InvalidInput(
+                        "the prewarp method needs its frequency (rad/s)".into(),
+                    ));
+                }
+            },
+            other => {
+                return Err(Error::InvalidInput(format!(
+                    "unknown method '{other}' (zoh, foh, impulse, forward, backward, tustin, prewarp, matched)"
+                )));
+            }
+        })
+    }
+
+    /// The bilinear map `s = (a z + b)/(c z + d)` of the substitution methods.
+    fn mobius(self, ts: f64) -> Option<[f64; 4]> {
+        match self {
+            Method::Forward => Some([1.0 / ts, -1.0 / ts, 0.0, 1.0]),
+            Method::Backward => Some([1.0 / ts, -1.0 / ts, 1.0, 0.0]),
+            Method::Tustin => Some([2.0 / ts, -2.0 / ts, 1.0, 1.0]),
+            Method::Prewarp(w) => {
+                let k = w / (w * ts / 2.0).tan();
+                Some([k, -k, 1.0, 1.0])
+            }
+            _ => None,
+        }
+    }
+
+    /// `alpha` of the generalized bilinear transform and the effective sample time.
+    fn gbt(self, ts: f64) -> Option<(f64, f64)> {
+        match self {
+            Method::Forward => Some((0.0, ts)),
+            Method::Backward => Some((1.0, ts)),
+            Method::Tustin => Some((0.5, ts)),
+            Method::Prewarp(w) => Some((0.5, 2.0 * (w * ts / 2.0).tan() / w)),
+            _ => None,
+        }
+    }
+}
+
+/// How a fractional part of a delay is handled by methods other than zero-order hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FractionalDelay {
+    /// A first-order Thiran all-pass `(a + z^-1)/(1 + a z^-1)`, `a = (1 - D)/(1 + D)` (Thiran 1971).
+    #[default]
+    Thiran,
+    /// Rounded to the nearest whole number of samples.
+    Round,
+}
+
+/// Scalings of `B` and `C` in the state-space Tustin (and Euler, prewarp) transform. All give the same
+/// transfer function; they differ in the state coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum BilinearScaling {
+    /// `B_d = (I - a T A)^-1 T B`, `C_d = C (I - a T A)^-1` (scipy `cont2discrete`, python-control): the
+    /// default.
+    #[default]
+    ScaledB,
+    /// `B_d = sqrt(T) (I - a T A)^-1 B`, `C_d = sqrt(T) C (I - a T A)^-1` (MATLAB `c2d`).
+    Symmetric,
+    /// `B_d = (I - a T A)^-1 B`, `C_d = T C (I - a T A)^-1`.
+    ScaledC,
+}
+
+/// A discretized transfer function and what was done.
+#[derive(Clone, Debug, Serialize)]
+pub struct C2d {
+    /// The result (with the delay's samples in the denominator as `z^d`).
+    pub tf: DiscreteTf,
+    /// Whole samples of delay (`z^-d`).
+    pub delay_samples: usize,
+    /// The method.
+    pub method: Method,
+    /// How a fractional delay was handled (`None` if there was none).
+    pub fractional_delay: Option<String>,
+    /// Notes.
+    pub warnings: Vec<String>,
+}
+
+fn eye(n: usize) -> Mat<f64> {
+    Mat::identity(n, n)
+}
+
+fn inv(m: &Mat<f64>) -> Result<Mat<f64>> {
+    let n = m.nrows();
+    let mut out = Mat::zeros(n, n);
+    for j in 0..n {
+        let e: Vec<f64> = (0..n).map(|i| if i == j { 1.0 } else { 0.0 }).collect();
+        let col = linalg::solve(m.as_ref(), &e, 1e-14)?;
+        for i in 0..n {
+            out[(i, j)] = col[i];
+        }
+    }
+    Ok(out)
+}
+
+/// The blocks of `expm([[A T, B T, 0], [0, 0, I], [0, 0, 0]])`: `Phi = e^{AT}`, `G0 = int_0^T e^{As} ds B`,
+/// `G1 = (1/T) int_0^T e^{A(T-s)} B s ds` (scipy's `ms13`).
+fn hold_blocks(a: &Mat<f64>, b: &Mat<f64>, t: f64) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let dim = n + 2 * m;
+    let mut em = Mat::<f64>::zeros(dim, dim);
+    for i in 0..n {
+        for j in 0..n {
+            em[(i, j)] = a[(i, j)] * t;
+        }
+        for j in 0..m {
+            em[(i, n + j)] = b[(i, j)] * t;
+        }
+    }
+    for j in 0..m {
+        em[(n + j, n + m + j)] = 1.0;
+    }
+    let e = linalg::expm(em.as_ref())?;
+    let phi = Mat::from_fn(n, n, |i, j| e[(i, j)]);
+    let g0 = Mat::from_fn(n, m, |i, j| e[(i, n + j)]);
+    let g1 = Mat::from_fn(n, m, |i, j| e[(i, n + m + j)]);
+    Ok((phi, g0, g1))
+}
+
+/// `c2d` of a delay-free state-space model.
+pub fn c2d_ss(
+    sys: &StateSpace,
+    ts: f64,
+    method: Method,
+    scaling: BilinearScaling,
+) -> Result<StateSpace> {
+    if !(ts.is_finite() && ts > 0.0) {
+        return Err(Error::InvalidInput(format!(
+            "the sample time must be positive, got {ts}"
+        )));
+    }
+    let (a, b, c, d) = (&sys.a, &sys.b, &sys.c, &sys.d);
+    let n = a.nrows();
+    match method {
+        Method::Zoh => {
+            let (phi, g0, _) = hold_blocks(a, b, ts)?;
+            StateSpace::new(phi, g0, c.clone(), d.clone())
+        }
+        Method::Foh => {
+            let (phi, g0, g1) = hold_blocks(a, b, ts)?;
+            let bd = &g0 - &g1 + &phi * &g1;
+            let dd = d + c * &g1;
+            StateSpace::new(phi, bd, c.clone(), dd)
+        }
+        Method::Impulse => {
+            let (phi, _, _) = hold_blocks(a, b, ts)?;
+            let bd = (&phi * b) * ts;
+            let dd = d + (c * b) * ts;
+            StateSpace::new(phi, bd, c.clone(), dd)
+        }
+        Method::Matched => Err(Error::Unsupported(
+            "matched pole-zero needs a SISO transfer function (use c2d on the transfer function)"
+                .into(),
+        )),
+        m => {
+            let (alpha, t) = m.gbt(ts).ok_or_else(|| Error::Numerical("method".into()))?;
+            let ima = &eye(n) - &(a * (alpha * t));
+            let imai = inv(&ima).map_err(|_| {
+                Error::Unsupported(format!(
+                    "I - {alpha} T A is singular: a pole at s = 1/({alpha} T) maps to infinity"
+                ))
+            })?;
+            let ad = &imai * &(&eye(n) + &(a * ((1.0 - alpha) * t)));
+            let bd0 = &imai * b; // (I - a T A)^-1 B
+            let cd0 = c * &imai;
+            let dd = d + &(c * &bd0) * (alpha * t);
+            let (bd, cd) = match scaling {
+                BilinearScaling::ScaledB => (&bd0 * t, cd0),
+                BilinearScaling::Symmetric => (&bd0 * t.sqrt(), &cd0 * t.sqrt()),
+                BilinearScaling::ScaledC => (bd0, &cd0 * t),
+            };
+            StateSpace::new(ad, bd, cd, dd)
+        }
+    }
+}
+
+/// `sum_k p_k (a z + b)^k (c z + d)^(deg - k)`: a polynomial under the Möbius substitution.
+fn substitute(p: &Poly, deg: usize, m: [f64; 4]) -> Poly {
+    let num = Poly::new([m[0], m[1]]);
+    let den = Poly::new([m[2], m[3]]);
+    let mut acc = Poly::zero();
+    for k in 0..=p.degree().min(deg) {
+        let ck = p.coeff(k);
+        if ck == 0.0 {
+            continue;
+        }
+        acc = &acc + &(&num.pow(k as u32) * &den.pow((deg - k) as u32)).scale(ck);
+    }
+    acc
+}
+
+/// `c2d` of a SISO model rational apart from one input/output delay.
+pub fn c2d(g: &Tf, ts: f64, method: Method, fractional: FractionalDelay) -> Result<C2d> {
+    if !(ts.is_finite() && ts > 0.0) {
+        return Err(Error::InvalidInput(format!(
+            "the sample time must be positive, got {ts}"
+        )));
+    }
+    let (n, d, tau) = g.as_rational_delay().ok_or_else(|| {
+        Error::Unsupported(
+            "c2d needs a model rational apart from one input/output delay (no internal delays)"
+                .into(),
+        )
+    })?;
+    if !g.is_proper() {
+        return Err(Error::Unsupported(format!(
+            "the model {g} is improper: no causal discretization"
+        )));
+    }
+    let mut warnings = Vec::new();
+    let samples = tau / ts;
+    let mut whole = samples.floor();
+    let mut frac = samples - whole;
+    if frac > 1.0 - 1e-9 {
+        whole += 1.0;
+        frac = 0.0;
+    }
+    if frac < 1e-9 {
+        frac = 0.0;
+    }
+    let mut frac_note = None;
+    let (mut num, mut den) = match method {
+        Method::Zoh if frac > 0.0 => {
+            // Modified z-transform: delay = whole T + frac T; augmented state [x; u(k-1)].
+            let ss = StateSpace::from_polys(n, d)?;
+            let nx = ss.nstates();
+            let (phi_a, g_a, _) = hold_blocks(&ss.a, &ss.b, ts * (1.0 - frac))?; // over T - fT
+            let (_, g_b, _) = hold_blocks(&ss.a, &ss.b, ts * frac)?; // over fT
+            let g0 = g_a; // int_0^{T-fT} e^{As} ds B
+            let g1 = &phi_a * &g_b; // e^{A(T-fT)} int_0^{fT} e^{As} ds B
+            let (phi, _, _) = hold_blocks(&ss.a, &ss.b, ts)?;
+            let ad = Mat::from_fn(nx + 1, nx + 1, |i, j| {
+                if i < nx && j < nx {
+                    phi[(i, j)]
+                } else if i < nx {
+                    g1[(i, 0)]
+                } else {
+                    0.0
+                }
+            });
+            let bd = Mat::from_fn(nx + 1, 1, |i, _| if i < nx { g0[(i, 0)] } else { 1.0 });
+            let cd = Mat::from_fn(
+                1,
+                nx + 1,
+                |_, j| if j < nx { ss.c[(0, j)] } else { ss.d[(0, 0)] },
+            );
+            let dd = Mat::zeros(1, 1);
+            let dss = StateSpace::new(ad, bd, cd, dd)?;
+            frac_note = Some(format!(
+                "fractional delay {frac:.6} T exact (modified z-transform)"
+            ));
+            let t = dss.to_tf(0, 0)?;
+            (
+                t.num().as_poly().unwrap_or_default(),
+                t.den().as_poly().unwrap_or_default(),
+            )
+        }
+        Method::Zoh | Method::Foh | Method::Impulse => {
+            if method == Method::Impulse && !g.is_strictly_proper() {
+                warnings.push("impulse invariance of a direct feedthrough D: D is kept as the impulse's weight at k = 0".into());
+            }
+            let ss = StateSpace::from_polys(n, d)?;
+            let dss = c2d_ss(&ss, ts, method, BilinearScaling::ScaledB)?;
+            let t = dss.to_tf(0, 0)?;
+            (
+                t.num().as_poly().unwrap_or_default(),
+                t.den().as_poly().unwrap_or_default(),
+            )
+        }
+        Method::Matched => matched(n, d, ts, &mut warnings)?,
+        m => {
+            let mob = m
+                .mobius(ts)
+                .ok_or_else(|| Error::Numerical("method".into()))?;
+            let deg = n.degree().max(d.degree());
+            (substitute(n, deg, mob), substitute(d, deg, mob))
+        }
+    };
+    if frac > 0.0 && method != Method::Zoh {
+        match fractional {
+            FractionalDelay::Round => {
+                let r = samples.round();
+                frac_note = Some(format!(
+                    "fractional delay {frac:.6} T rounded: {r} samples in all"
+                ));
+                whole = r;
+            }
+            FractionalDelay::Thiran => {
+                // First-order Thiran for D' in [0.5, 1.5): D' = frac (+1 borrowed from the whole part).
+                let dprime = if frac < 0.5 && whole >= 1.0 {
+                    whole -= 1.0;
+                    1.0 + frac
+                } else {
+                    frac
+                };
+                let a = (1.0 - dprime) / (1.0 + dprime);
+                // (a z + 1)/(z + a)
+                num = &num * &Poly::new([a, 1.0]);
+                den = &den * &Poly::new([1.0, a]);
+                frac_note = Some(format!(
+                    "fractional delay {dprime:.6} T by a first-order Thiran all-pass (a = {a:.6})"
+                ));
+            }
+        }
+    }
+    let delay_samples = whole as usize;
+    if delay_samples > 10_000 {
+        return Err(Error::InvalidInput(format!(
+            "the delay is {delay_samples} samples: too many"
+        )));
+    }
+    let zd = {
+        let mut c = vec![0.0; delay_samples + 1];
+        c[0] = 1.0;
+        Poly::new(c)
+    };
+    let den = &den * &zd;
+    // Clean rounding-level coefficients.
+    let clean = |p: Poly| -> Poly {
+        let s = p.norm_inf();
+        Poly::new(
+            p.raw()
+                .iter()
+                .map(|c| if c.abs() <= 1e-14 * s { 0.0 } else { *c })
+                .collect::<Vec<_>>(),
+        )
+    };
+    Ok(C2d {
+        tf: DiscreteTf::new(clean(num), clean(den), ts)?,
+        delay_samples,
+        method,
+        fractional_delay: frac_note,
+        warnings,
+    })
+}
+
+/// Matched pole–zero (python-control's convention): finite poles and zeros map by `z = e^{sT}`, zeros at
+/// infinity stay there, and the DC gain is matched; with a pole or zero at `s = 0` the gain is matched at
+/// `w = 0.1 pi / T` instead (said in the warnings).
+fn matched(n: &Poly, d: &Poly, ts: f64, warnings: &mut Vec<String>) -> Result<(Poly, Poly)> {
+    let zs: Vec<C64> = n.roots()?.iter().map(|z| (z * ts).exp()).collect();
+    let ps: Vec<C64> = d.roots()?.iter().map(|p| (p * ts).exp()).collect();
+    let nz = Poly::from_roots(&zs, 1.0);
+    let pz = Poly::from_roots(&ps, 1.0);
+    let (g0n, g0d) = (n.eval(0.0), d.eval(0.0));
+    let (hn, hd) = (nz.eval(1.0), pz.eval(1.0));
+    let k = if g0n != 0.0 && g0d != 0.0 && hn != 0.0 && hd != 0.0 {
+        (g0n / g0d) / (hn / hd)
+    } else {
+        let w = 0.1 * core::f64::consts::PI / ts;
+        let gc = n.eval_c(C64::new(0.0, w)) / d.eval_c(C64::new(0.0, w));
+        let z = C64::new(0.0, w * ts).exp();
+        let hz = nz.eval_c(z) / pz.eval_c(z);
+        warnings.push(format!(
+            "a pole or zero at s = 0: the gain is matched at {w:.6} rad/s instead of DC"
+        ));
+        let sign = if (gc / hz).re < 0.0 { -1.0 } else { 1.0 };
+        sign * gc.norm() / hz.norm()
+    };
+    Ok((nz.scale(k), pz))
+}
+
+/// `d2c` for the invertible substitution methods (forward, backward, Tustin, prewarp): the inverse Möbius
+/// map `z = (d s - b)/(a - c s)`.
+pub fn d2c(h: &DiscreteTf, method: Method) -> Result<Tf> {
+    let m = method.mobius(h.ts).ok_or_else(|| {
+        Error::Unsupported(format!("d2c by {method:?} is not available yet (needs a matrix logarithm); use tustin, prewarp, forward or backward"))
+    })?;
+    // s = (a z + b)/(c z + d)  =>  z = (d s - b)/(-c s + a)
+    let inv = [m[3], -m[1], -m[2], m[0]];
+    let deg = h.num.degree().max(h.den.degree());
+    let num = substitute(&h.num, deg, inv);
+    let den = substitute(&h.den, deg, inv);
+    let k = den.leading();
+    let s = den.norm_inf().max(num.norm_inf());
+    let clean = |p: Poly| -> Poly {
+        Poly::new(
+            p.raw()
+                .iter()
+                .map(|c| if c.abs() <= 1e-13 * s { 0.0 } else { *c })
+                .collect::<Vec<_>>(),
+        )
+    };
+    Tf::rational(clean(num.scale(1.0 / k)), clean(den.scale(1.0 / k)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::parse;
+
+    /// Seed 001 §3.3: backward difference (eq. 41) and Tustin (eq. 46) of the PID `Kp + Ki/s + Kd s`,
+    /// derived here by substitution and compared with the printed closed forms. A pure `Kd s` is improper, so
+    /// the check uses the PI part through c2d and the D part by hand. The impulse-invariant PI of eq. (36),
+    /// `Kp + Ki z/(z - 1)`, lacks the sample time: impulse invariance that keeps the DC behaviour
+    /// (`h_d[k] = T h(kT)`, MATLAB and scipy) gives `Kp + Ki T z/(z - 1)`; eq. (36) holds only for `T = 1`.
+    #[test]
+    fn seed_001_pi_discretizations() {
+        let (kp, ki, t) = (0.8, 1.6, 0.05);
+        let pi = parse(&format!("{kp} + {ki}/s")).unwrap();
+        for z in [C64::new(0.3, 0.8), C64::new(1.7, -0.2)] {
+            let b = c2d(&pi, t, Method::Backward, FractionalDelay::Thiran)
+                .unwrap()
+                .tf;
+            assert!((b.eval(z) - (kp + ki * t * z / (z - 1.0))).norm() < 1e-12);
+            let tu = c2d(&pi, t, Method::Tustin, FractionalDelay::Thiran)
+                .unwrap()
+                .tf;
+            assert!((tu.eval(z) - (kp + ki * t * (z + 1.0) / (2.0 * (z - 1.0)))).norm() < 1e-12);
+            let im = c2d(&pi, t, Method::Impulse, FractionalDelay::Thiran)
+                .unwrap()
+                .tf;
+            assert!(
+                (im.eval(z) - (kp + ki * t * z / (z - 1.0))).norm() < 1e-12,
+                "{} vs eq. 36 with T",
+                im.eval(z)
+            );
+        }
+    }
+
+    #[test]
+    fn all_bilinear_scalings_give_the_same_transfer_function() {
+        let g = parse("(s+3)/(s^3+2*s^2+3*s+4)").unwrap();
+        let ss = StateSpace::from_tf(&g).unwrap();
+        let reference = c2d(&g, 0.1, Method::Tustin, FractionalDelay::Thiran)
+            .unwrap()
+            .tf;
+        for sc in [
+            BilinearScaling::ScaledB,
+            BilinearScaling::Symmetric,
+            BilinearScaling::ScaledC,
+        ] {
+            let d = c2d_ss(&ss, 0.1, Method::Tustin, sc).unwrap();
+            let t = d.to_tf(0, 0).unwrap();
+            for z in [C64::new(0.5, 0.5), C64::new(-0.3, 0.9), C64::new(2.0, 0.0)] {
+                let a = t.eval(z);
+                assert!(
+                    (a - reference.eval(z)).norm() < 1e-10 * a.norm().max(1.0),
+                    "{sc:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn round_trips_of_invertible_methods() {
+        let g = parse("(2*s+1)/(s^2+0.6*s+4)").unwrap();
+        for m in [
+            Method::Tustin,
+            Method::Prewarp(3.0),
+            Method::Forward,
+            Method::Backward,
+        ] {
+            let h = c2d(&g, 0.02, m, FractionalDelay::Thiran).unwrap().tf;
+            let back = d2c(&h, m).unwrap();
+            for w in [0.1, 1.0, 2.0, 10.0] {
+                let (a, b) = (g.eval_jw(w), back.eval_jw(w));
+                assert!(
+                    (a - b).norm() < 1e-8 * a.norm().max(1.0),
+                    "{m:?} at {w}: {a} vs {b}"
+                );
+            }
+        }
+        // prewarp: exact match at the prewarp frequency
+        let h = c2d(&g, 0.2, Method::Prewarp(2.0), FractionalDelay::Thiran)
+            .unwrap()
+            .tf;
+        assert!((h.eval_w(2.0) - g.eval_jw(2.0)).norm() < 1e-12);
+    }
+
+    /// ZOH with a fractional delay against the exact-delay simulation of the continuous model driven by the
+    /// staircase input (which is what a zero-order hold produces): the discrete step response must equal the
+    /// continuous one at the sample instants.
+    #[test]
+    fn zoh_fractional_delay_matches_the_exact_simulation() {
+        let g = parse("exp(-0.137*s)/(0.5*s^2 + 0.6*s + 1)").unwrap();
+        let ts = 0.05;
+        let c = c2d(&g, ts, Method::Zoh, FractionalDelay::Thiran).unwrap();
+        assert_eq!(c.delay_samples, 2);
+        assert!(c.fractional_delay.as_ref().unwrap().contains("exact"));
+        // discrete step response by the difference equation
+        let (nb, na) = (c.tf.num.coeffs().to_vec(), c.tf.den.coeffs().to_vec());
+        let n = na.len();
+        let nb = {
+            let mut v = vec![0.0; n - nb.len()];
+            v.extend(nb);
+            v
+        };
+        let steps = 60;
+        let mut y = vec![0.0; steps];
+        for k in 0..steps {
+            let mut acc = 0.0;
+            for i in 0..n {
+                if k >= i {
+                    acc += nb[i] * 1.0; // u = 1 for all k >= 0
+                }
+            }
+            for i in 1..n {
+                if k >= i {
+                    acc -= na[i] * y[k - i];
+                }
+            }
+            y[k] = acc;
+        }
+        // index shift: H(z) = num/den with deg den = n-1; y[k] computed above is the output at sample k - (n-1) + ...
+        // Simpler independent check: continuous step response at t = kT.
+        let r = crate::time::step(&g, (steps as f64 - 1.0) * ts, steps).unwrap();
+        // The recursion above uses z-powers aligned at the leading term: y[k] is y at sample k.
+        for k in 0..steps {
+            assert!(
+                (y[k] - r.y[k]).abs() < 1e-7,
+                "k={k}: {} vs {}",
+                y[k],
+                r.y[k]
+            );
+        }
+    }
+}
