@@ -137,6 +137,37 @@ enum Cmd {
         #[arg(long)]
         order: Option<usize>,
     },
+    /// Discretize a model: c2d EXPR --ts T --method zoh|foh|impulse|forward|backward|tustin|prewarp|matched.
+    C2d {
+        /// A continuous model (rational apart from one input/output delay).
+        expr: String,
+        /// Sample time (s).
+        #[arg(long, allow_hyphen_values = true)]
+        ts: f64,
+        /// The method.
+        #[arg(long, default_value = "zoh")]
+        method: String,
+        /// Prewarp frequency (rad/s) for --method prewarp.
+        #[arg(long, allow_hyphen_values = true)]
+        prewarp_rad_s: Option<f64>,
+        /// A fractional delay under methods other than zoh: thiran (all-pass) or round.
+        #[arg(long, default_value = "thiran")]
+        fractional: String,
+    },
+    /// Continuous model of a discrete one: d2c EXPR_IN_Z --ts T --method tustin|prewarp|forward|backward.
+    D2c {
+        /// A discrete-time transfer function in z, e.g. "(0.1*z + 0.1)/(z - 0.8)".
+        expr: String,
+        /// Sample time (s).
+        #[arg(long, allow_hyphen_values = true)]
+        ts: f64,
+        /// The method.
+        #[arg(long, default_value = "tustin")]
+        method: String,
+        /// Prewarp frequency (rad/s) for --method prewarp.
+        #[arg(long, allow_hyphen_values = true)]
+        prewarp_rad_s: Option<f64>,
+    },
     /// Kitamori's denominator series: the Maclaurin coefficients a0, a1, ... of 1/G(s), delay included.
     Series {
         /// A model expression.
@@ -391,6 +422,19 @@ fn run(cmd: Cmd) -> Out {
             order,
         } => pade_cmd(expr.as_deref(), delay, num, den, order),
         Cmd::Series { expr, terms } => series_cmd(&expr, terms),
+        Cmd::C2d {
+            expr,
+            ts,
+            method,
+            prewarp_rad_s,
+            fractional,
+        } => c2d_cmd(&expr, ts, &method, prewarp_rad_s, &fractional),
+        Cmd::D2c {
+            expr,
+            ts,
+            method,
+            prewarp_rad_s,
+        } => d2c_cmd(&expr, ts, &method, prewarp_rad_s),
         Cmd::Roots { expr, count } => roots_cmd(&expr, count),
     }
 }
@@ -1061,4 +1105,66 @@ fn series_cmd(e: &str, terms: usize) -> Out {
         .collect::<Vec<_>>()
         .join("\n");
     Ok((v, format!("1/G(s) = a0 + a1 s + a2 s^2 + ...\n{s}")))
+}
+
+fn check_ts(ts: f64) -> Result<(), Failure> {
+    if !(ts.is_finite() && ts > 0.0) {
+        return Err(usage(format!(
+            "--ts must be a positive sample time in seconds, got {ts}"
+        )));
+    }
+    Ok(())
+}
+
+fn c2d_cmd(e: &str, ts: f64, method: &str, prewarp: Option<f64>, fractional: &str) -> Out {
+    use seigyo::discrete::{FractionalDelay, Method, c2d};
+    check_ts(ts)?;
+    let m = Method::parse(method, prewarp)?;
+    let fr = match fractional {
+        "thiran" => FractionalDelay::Thiran,
+        "round" => FractionalDelay::Round,
+        other => {
+            return Err(usage(format!(
+                "--fractional must be thiran or round, got {other}"
+            )));
+        }
+    };
+    let g = parse_model(e)?;
+    let r = c2d(&g, ts, m, fr)?;
+    let mut v = serde_json::to_value(&r).map_err(internal)?;
+    v["num"] = json!(r.tf.num.coeffs());
+    v["den"] = json!(r.tf.den.coeffs());
+    v["ts"] = json!(ts);
+    v["method"] = json!(method);
+    let mut s = String::new();
+    seigyo::poly::write_poly(&mut s, &r.tf.num, "z").ok();
+    let mut d = String::new();
+    seigyo::poly::write_poly(&mut d, &r.tf.den, "z").ok();
+    let mut out = format!(
+        "H(z) = ({s})/({d})   Ts = {} s, method {method}, delay {} samples",
+        fmt(ts),
+        r.delay_samples
+    );
+    if let Some(f) = &r.fractional_delay {
+        out += &format!("\nnote: {f}");
+    }
+    for w in &r.warnings {
+        out += &format!("\nnote: {w}");
+    }
+    Ok((v, out))
+}
+
+fn d2c_cmd(e: &str, ts: f64, method: &str, prewarp: Option<f64>) -> Out {
+    use seigyo::discrete::{DiscreteTf, Method, d2c};
+    check_ts(ts)?;
+    let m = Method::parse(method, prewarp)?;
+    let (n, d) = seigyo::expr::parse_z(e)?;
+    let h = DiscreteTf::new(n, d, ts)?;
+    let g = d2c(&h, m)?;
+    let (num, den) = (
+        g.num().as_poly().unwrap_or_default(),
+        g.den().as_poly().unwrap_or_default(),
+    );
+    let v = json!({"num": num.coeffs(), "den": den.coeffs(), "ts": ts, "method": method});
+    Ok((v, format!("G(s) = {g}")))
 }

@@ -499,3 +499,62 @@ fn pade_and_series_commands() {
         assert!(!err.contains("panicked"));
     }
 }
+
+#[test]
+fn c2d_and_d2c_commands() {
+    // ZOH of 1/(s+1): (1 - e^-T)/(z - e^-T)
+    let v = json(&["c2d", "1/(s+1)", "--ts", "0.1", "--method", "zoh"]);
+    let e = (-0.1f64).exp();
+    assert!((v["num"][0].as_f64().unwrap() - (1.0 - e)).abs() < 1e-14);
+    assert!((v["den"][1].as_f64().unwrap() + e).abs() < 1e-14);
+    assert_eq!(v["ts"], 0.1);
+    assert_eq!(v["delay_samples"], 0);
+    assert_eq!(v["method"], "zoh");
+    let v = json(&[
+        "c2d",
+        "exp(-0.3*s)/(s+1)",
+        "--ts",
+        "0.1",
+        "--method",
+        "tustin",
+    ]);
+    assert_eq!(v["delay_samples"], 3);
+    let v = json(&[
+        "c2d",
+        "1/(s+1)",
+        "--ts",
+        "0.1",
+        "--method",
+        "prewarp",
+        "--prewarp-rad-s",
+        "5",
+    ]);
+    assert!(v["num"].is_array());
+    let v = json(&[
+        "d2c",
+        "(0.1*z + 0.1)/(z - 0.8)",
+        "--ts",
+        "0.1",
+        "--method",
+        "tustin",
+    ]);
+    assert!(v["num"].is_array() && v["den"].is_array());
+    for bad in [
+        vec!["c2d", "1/(s+1)", "--ts", "0"],
+        vec!["c2d", "1/(s+1)", "--ts", "0.1", "--method", "nope"],
+        vec!["c2d", "1/(s+1)", "--ts", "0.1", "--method", "prewarp"],
+        vec!["c2d", "1/(s+1)", "--ts", "0.1", "--fractional", "x"],
+        vec!["c2d", "s+1", "--ts", "0.1"],
+        vec!["c2d", "feedback(exp(-s)/(s+1))", "--ts", "0.1"],
+        vec!["d2c", "1/(s+1)", "--ts", "0.1"],
+        vec!["d2c", "1/(z-0.5)", "--ts", "0.1", "--method", "zoh"],
+        vec!["d2c", "exp(-z)", "--ts", "0.1"],
+    ] {
+        let (code, _, err) = seigyo(&bad);
+        assert!(code == 1 || code == 2, "{bad:?}: {code}");
+        assert!(
+            !err.contains("panicked") && !err.trim().is_empty(),
+            "{bad:?}: {err}"
+        );
+    }
+}

@@ -58,6 +58,9 @@ struct Parser<'a> {
     toks: Vec<(Tok, usize)>,
     pos: usize,
     depth: usize,
+    /// The variable's name: `s`, or `z` for discrete-time expressions (then `exp` and `feedback` of delays
+    /// are not available; `feedback` is).
+    var: &'static str,
 }
 
 /// Parses a plant expression into a transfer function.
@@ -71,6 +74,21 @@ pub fn parse(input: &str) -> Result<Tf> {
     let v = p.expr()?;
     p.expect_end()?;
     Ok(v)
+}
+
+/// Parses a discrete-time expression in `z` (same grammar, variable `z`, no `exp`): a rational function
+/// `num(z)/den(z)` returned as `(num, den)` in descending powers of `z`.
+pub fn parse_z(input: &str) -> Result<(Poly, Poly)> {
+    let mut p = Parser::new(input)?;
+    p.var = "z";
+    let v = p.expr()?;
+    p.expect_end()?;
+    match (v.num().as_poly(), v.den().as_poly()) {
+        (Some(n), Some(d)) => Ok((n, d)),
+        _ => Err(Error::InvalidInput(format!(
+            "\"{input}\" is not a rational function of z"
+        ))),
+    }
 }
 
 /// Parses a polynomial: a coefficient list in descending powers (`"0.25 1.25 1 0"`, `0.25,1.25,1,0`,
@@ -237,6 +255,7 @@ impl<'a> Parser<'a> {
             toks,
             pos: 0,
             depth: 0,
+            var: "s",
         })
     }
 
@@ -451,7 +470,20 @@ impl<'a> Parser<'a> {
                 Ok(v)
             }
             Tok::Ident(name) => match name.as_str() {
-                "s" => Ok(Tf::s()),
+                v if v == self.var => Ok(Tf::s()),
+                "s" | "z" => Err(self.perr(
+                    if self.var == "z" {
+                        "a discrete-time expression is written in z, not s".into()
+                    } else {
+                        "discrete-time models (z) are analysed with c2d/d2c: write this model in s"
+                            .into()
+                    },
+                    col,
+                )),
+                "exp" if self.var == "z" => Err(self.perr(
+                    "exp is for dead time in s; in z a delay of d samples is z^-d".into(),
+                    col,
+                )),
                 "exp" => {
                     self.expect(Tok::LParen)?;
                     let arg_col = self.col();
@@ -475,11 +507,6 @@ impl<'a> Parser<'a> {
                     }
                     .map_err(|e| self.at(e, col))
                 }
-                "z" => Err(self.perr(
-                    "discrete-time models (z) are not supported yet: write a continuous model in s"
-                        .into(),
-                    col,
-                )),
                 _ => Err(self.perr(
                     format!(
                         "unknown name '{name}' (the variable is s; functions are exp and feedback)"
