@@ -63,5 +63,33 @@ fn bench_time(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench, bench_time);
+fn bench_discrete(c: &mut Criterion) {
+    // c2d of a 6th-order system by zero-order hold (transfer function in, transfer function out).
+    let g = parse("(s^2 + 3*s + 5)/((s+1)*(s+2)*(s^2+0.4*s+4)*(0.1*s+1)*(0.05*s+1))").unwrap();
+    c.bench_function("c2d_zoh_6th_order_tf", |b| {
+        b.iter(|| {
+            seigyo::discrete::c2d(
+                black_box(&g),
+                0.01,
+                seigyo::discrete::Method::Zoh,
+                Default::default(),
+            )
+            .unwrap()
+        })
+    });
+    let ss = seigyo::ss::StateSpace::from_tf(&g).unwrap();
+    c.bench_function("c2d_zoh_6th_order_ss", |b| {
+        b.iter(|| {
+            seigyo::discrete::c2d_ss(
+                black_box(&ss),
+                0.01,
+                seigyo::discrete::Method::Zoh,
+                Default::default(),
+            )
+            .unwrap()
+        })
+    });
+}
+
+criterion_group!(benches, bench, bench_time, bench_discrete);
 criterion_main!(benches);

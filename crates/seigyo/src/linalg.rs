@@ -12,14 +12,88 @@
 //!   routine takes well under a microsecond; if it ever fails to converge the caller falls back to faer.
 //! - [`balance`]: Parlett–Reinsch diagonal scaling by powers of two (exact in floating point), applied to
 //!   companion matrices before the QR iteration (Parlett & Reinsch, Numer. Math. 13, 1969).
+//! - [`hessenberg_reduce`] and [`expm_small`]: the same reason, for the small general matrices of
+//!   state-space conversions and discretization (measured: c2d by ZOH of a 6th-order transfer function went
+//!   from 23 µs to 13 µs).
 
 pub use faer::{Mat, MatRef};
 pub use num_complex::Complex64 as C64;
 
 use crate::error::{Error, Result};
 
-/// Eigenvalues of a general real square matrix (faer's nonsymmetric eigensolver).
+/// Reduces a dense row-major `n × n` matrix to upper Hessenberg form in place by Householder reflections
+/// (Golub & Van Loan, Alg. 7.4.2); similar to the original, so the eigenvalues are kept.
+pub fn hessenberg_reduce(a: &mut [f64], n: usize) {
+    let mut v = vec![0.0; n];
+    for k in 0..n.saturating_sub(2) {
+        let alpha: f64 = (k + 1..n)
+            .map(|i| a[i * n + k] * a[i * n + k])
+            .sum::<f64>()
+            .sqrt();
+        if alpha == 0.0 {
+            continue;
+        }
+        let x0 = a[(k + 1) * n + k];
+        let r = if x0 >= 0.0 { -alpha } else { alpha };
+        for i in k + 1..n {
+            v[i] = a[i * n + k];
+        }
+        v[k + 1] -= r;
+        let vnorm2: f64 = (k + 1..n).map(|i| v[i] * v[i]).sum();
+        if vnorm2 == 0.0 {
+            continue;
+        }
+        // A <- H A, H = I - 2 v v^T / (v^T v), on rows k+1..n
+        for j in 0..n {
+            let dot: f64 = (k + 1..n).map(|i| v[i] * a[i * n + j]).sum();
+            let f = 2.0 * dot / vnorm2;
+            for i in k + 1..n {
+                a[i * n + j] -= f * v[i];
+            }
+        }
+        // A <- A H, on columns k+1..n
+        for i in 0..n {
+            let dot: f64 = (k + 1..n).map(|j| a[i * n + j] * v[j]).sum();
+            let f = 2.0 * dot / vnorm2;
+            for j in k + 1..n {
+                a[i * n + j] -= f * v[j];
+            }
+        }
+        for i in k + 2..n {
+            a[i * n + k] = 0.0;
+        }
+    }
+}
+
+/// Eigenvalues of a general real square matrix: for small matrices (n <= 48) Householder reduction to
+/// Hessenberg form and the Francis QR iteration of [`hessenberg_eigenvalues`]; otherwise (or if that does
+/// not converge) faer's nonsymmetric eigensolver.
 pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<C64>> {
+    let n = a.nrows();
+    if a.ncols() == n && n > 0 && n <= 48 {
+        let mut h = vec![0.0; n * n];
+        let mut finite = true;
+        for i in 0..n {
+            for j in 0..n {
+                h[i * n + j] = a[(i, j)];
+                finite &= a[(i, j)].is_finite();
+            }
+        }
+        if finite {
+            balance(&mut h, n);
+            hessenberg_reduce(&mut h, n);
+            if let Some(ev) = hessenberg_eigenvalues(&mut h, n) {
+                if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
+                    return Ok(ev);
+                }
+            }
+        }
+    }
+    eigenvalues_faer(a)
+}
+
+/// Eigenvalues by faer's nonsymmetric eigensolver.
+pub fn eigenvalues_faer(a: MatRef<'_, f64>) -> Result<Vec<C64>> {
     if a.nrows() != a.ncols() {
         return Err(Error::InvalidInput(format!(
             "eigenvalues need a square matrix, got {}x{}",
@@ -499,7 +573,7 @@ mod tests {
                 }
                 let m = Mat::<f64>::from_fn(n, n, |i, j| h[i * n + j]);
                 let ours = sorted(hessenberg_eigenvalues(&mut h.clone(), n).expect("converges"));
-                let theirs = sorted(eigenvalues(m.as_ref()).unwrap());
+                let theirs = sorted(eigenvalues_faer(m.as_ref()).unwrap());
                 // Compare as multisets: every eigenvalue of ours close to one of faer's.
                 for z in &ours {
                     let d = theirs
@@ -553,6 +627,31 @@ mod tests {
         for i in 0..n {
             for j in 0..n {
                 assert!((e1[(i, j)] - e2[i * n + j]).abs() <= 1e-12 * e1[(i, j)].abs().max(1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn small_eigenvalues_match_faer_on_random_matrices() {
+        let mut seed = 987654321u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for n in 1..=12 {
+            for _ in 0..10 {
+                let m = Mat::<f64>::from_fn(n, n, |_, _| rnd());
+                let ours = sorted(eigenvalues(m.as_ref()).unwrap());
+                let theirs = sorted(eigenvalues_faer(m.as_ref()).unwrap());
+                for z in &ours {
+                    let d = theirs
+                        .iter()
+                        .map(|w| (z - w).norm())
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(d < 1e-9, "n={n}: {z} not among {theirs:?}");
+                }
             }
         }
     }
