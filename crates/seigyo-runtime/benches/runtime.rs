@@ -1,0 +1,37 @@
+//! One controller update on the host: `cargo bench -p seigyo-runtime`.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use seigyo_runtime::{PidConfig, PositionPid, VelocityPid};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let mut cfg = PidConfig::new(0.8f64, Some(1.0), 0.1, 0.01);
+    cfg.limits = (-10.0, 10.0);
+    cfg.n = Some(10.0);
+    let mut p = PositionPid::new(cfg);
+    let mut y = 0.0;
+    c.bench_function("position_pid_update_f64", |b| {
+        b.iter(|| {
+            y += 1e-6;
+            p.update(black_box(1.0), black_box(y), 0.0)
+        })
+    });
+    let mut v = VelocityPid::new(&cfg).unwrap();
+    c.bench_function("velocity_pid_update_f64", |b| {
+        b.iter(|| {
+            y += 1e-6;
+            v.update(black_box(1.0), black_box(y), 0.0)
+        })
+    });
+    let mut p32 = PositionPid::new(PidConfig::new(0.8f32, Some(1.0), 0.1, 0.01));
+    let mut y32 = 0.0f32;
+    c.bench_function("position_pid_update_f32", |b| {
+        b.iter(|| {
+            y32 += 1e-6;
+            p32.update(black_box(1.0), black_box(y32), 0.0)
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
