@@ -132,6 +132,21 @@ mod tests {
     /// by `.ci/run` (`rustup target add thumbv7em-none-eabihf`).
     #[test]
     fn builds_for_bare_metal() {
+        // Without the target (a fresh machine running the README's test command), say so and skip;
+        // `.ci/run` installs it and sets SEIGYO_REQUIRE_BARE_METAL=1, so in CI a missing target fails.
+        let installed = std::process::Command::new("rustup")
+            .args(["target", "list", "--installed"])
+            .output()
+            .map(|o| std::string::String::from_utf8_lossy(&o.stdout).lines().any(|l| l.trim() == "thumbv7em-none-eabihf"))
+            .unwrap_or(false);
+        if !installed {
+            assert!(
+                std::env::var("SEIGYO_REQUIRE_BARE_METAL").is_err(),
+                "thumbv7em-none-eabihf is not installed: rustup target add thumbv7em-none-eabihf"
+            );
+            std::eprintln!("skipped: thumbv7em-none-eabihf not installed (rustup target add thumbv7em-none-eabihf)");
+            return;
+        }
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let dir = std::env::var("CARGO_MANIFEST_DIR").unwrap();
         let target_dir = std::path::Path::new(&dir).join("../../target/thumbv7em-check");

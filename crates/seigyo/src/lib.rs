@@ -16,9 +16,10 @@
 //! | [`freq`] | frequency response, Bode/Nyquist data, margins, sensitivity, Nyquist stability |
 //! | [`time`] | time responses with exact delays, step metrics, loops with their control signal |
 //! | [`stability`] | rightmost characteristic roots of delay equations, neutral radius, Lambert W |
+//! | [`discrete`] | c2d / d2c: holds, impulse invariance, Euler, Tustin, prewarp, matched; delays |
 //!
-//! Later issues add discretization, PID, CDM, robust design and identification as sibling modules on the
-//! same types.
+//! Later issues add PID design, CDM, robust design and identification as sibling modules on the same
+//! types. The digital PID algorithms run in the `seigyo-runtime` crate (`no_std`).
 //!
 //! Conventions (units, coefficient order, JSON field names) are those of `docs/conventions.md`: coefficients in
 //! descending powers, time in seconds, angular frequency in rad/s, phase in degrees.
