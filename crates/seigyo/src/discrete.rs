@@ -633,3 +633,202 @@ mod tests {
         }
     }
 }
+
+// -------------------------------------------------------------------------------------------------------
+// Analysis of discrete-time models
+// -------------------------------------------------------------------------------------------------------
+
+/// Stability of a discrete-time model: every pole strictly inside the unit circle.
+#[derive(Clone, Debug, Serialize)]
+pub struct DiscreteStability {
+    /// Poles (`{re, im}`), largest modulus first.
+    #[serde(serialize_with = "crate::serde_util::complex_vec")]
+    pub poles: Vec<C64>,
+    /// Largest pole modulus (the spectral radius).
+    pub spectral_radius: f64,
+    /// `spectral_radius < 1`.
+    pub stable: bool,
+}
+
+impl DiscreteTf {
+    /// Poles, largest modulus first, and the verdict.
+    pub fn stability(&self) -> Result<DiscreteStability> {
+        let mut p = self.den.roots()?;
+        p.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        let rho = p.first().map(|z| z.norm()).unwrap_or(0.0);
+        Ok(DiscreteStability { poles: p, spectral_radius: rho, stable: rho < 1.0 - 1e-12 })
+    }
+
+    /// Zeros.
+    pub fn zeros(&self) -> Result<Vec<C64>> {
+        if self.num.is_zero() { Ok(Vec::new()) } else { self.num.roots() }
+    }
+
+    /// The response to `u` (zero initial conditions): the difference equation.
+    pub fn simulate(&self, u: &[f64]) -> Vec<f64> {
+        let a = self.den.coeffs();
+        let n = a.len();
+        let mut b = vec![0.0; n.saturating_sub(self.num.coeffs().len())];
+        b.extend_from_slice(self.num.coeffs());
+        let mut y = vec![0.0; u.len()];
+        for k in 0..u.len() {
+            let mut acc = 0.0;
+            for (i, bi) in b.iter().enumerate() {
+                if k >= i {
+                    acc += bi * u[k - i];
+                }
+            }
+            for (i, ai) in a.iter().enumerate().skip(1) {
+                if k >= i {
+                    acc -= ai * y[k - i];
+                }
+            }
+            y[k] = acc / a[0];
+        }
+        y
+    }
+
+    /// Unit step response on `n` samples.
+    pub fn step(&self, n: usize) -> Vec<f64> {
+        self.simulate(&vec![1.0; n])
+    }
+
+    /// Frequencies from `1e-4 pi/T` to the Nyquist frequency `pi/T`, logarithmically spaced.
+    pub fn grid(&self, points: usize) -> Vec<f64> {
+        let wn = core::f64::consts::PI / self.ts;
+        crate::freq::logspace(wn * 1e-4, wn, points.max(2))
+    }
+}
+
+/// Margins of a discrete loop `L(z)` under unity negative feedback, from its frequency response on the unit
+/// circle (`w` up to the Nyquist frequency `pi/T`), crossings found on a dense grid (4000 points) and refined
+/// by bisection; closed-loop stability from the poles of `L/(1+L)`.
+#[derive(Clone, Debug, Serialize)]
+pub struct DiscreteMargins {
+    /// Gain margin closest to 0 dB (ratio).
+    pub gain_margin: Option<f64>,
+    /// In dB.
+    pub gain_margin_db: Option<f64>,
+    /// Its frequency (rad/s).
+    pub phase_crossover_rad_s: Option<f64>,
+    /// Phase margin smallest in magnitude (degrees).
+    pub phase_margin_deg: Option<f64>,
+    /// Its frequency (rad/s).
+    pub gain_crossover_rad_s: Option<f64>,
+    /// Smallest delay margin (s); a digital loop can take the whole samples below it.
+    pub delay_margin_s: Option<f64>,
+    /// Closed loop stable (poles of `L/(1+L)` inside the unit circle).
+    pub closed_loop_stable: bool,
+    /// Gain crossings `(w, pm_deg)`.
+    pub crossings_gain: Vec<(f64, f64)>,
+    /// Phase crossings `(w, gain_margin)`.
+    pub crossings_phase: Vec<(f64, f64)>,
+}
+
+/// See [`DiscreteMargins`].
+pub fn discrete_margins(l: &DiscreteTf) -> Result<DiscreteMargins> {
+    let w = l.grid(4000);
+    let h: Vec<C64> = w.iter().map(|&w| l.eval_w(w)).collect();
+    let ph = crate::freq::unwrap_phase(&h);
+    let pi = core::f64::consts::PI;
+    let bis = |f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64| -> f64 {
+        let fa0 = f(a);
+        for _ in 0..100 {
+            let m = 0.5 * (a + b);
+            if (f(m) > 0.0) == (fa0 > 0.0) { a = m } else { b = m }
+        }
+        0.5 * (a + b)
+    };
+    let mut gains = Vec::new();
+    let mut phases = Vec::new();
+    for i in 1..w.len() {
+        let (ma, mb) = (h[i - 1].norm().ln(), h[i].norm().ln());
+        if (ma > 0.0) != (mb > 0.0) {
+            let wc = bis(&|x| l.eval_w(x).norm().ln(), w[i - 1], w[i]);
+            let mut pm = l.eval_w(wc).arg().to_degrees() + 180.0;
+            pm -= 360.0 * ((pm + 180.0) / 360.0).floor();
+            gains.push((wc, pm));
+        }
+        let (ka, kb) = (((ph[i - 1] - pi) / (2.0 * pi)).floor(), ((ph[i] - pi) / (2.0 * pi)).floor());
+        if ka != kb {
+            let level = pi + 2.0 * pi * ka.max(kb);
+            let base = ph[i - 1];
+            let ha = h[i - 1];
+            let wp = bis(&|x| base + (l.eval_w(x) / ha).arg() - level, w[i - 1], w[i]);
+            phases.push((wp, 1.0 / l.eval_w(wp).norm()));
+        }
+    }
+    // At the Nyquist frequency the response is real: a crossing there if it is negative.
+    let hn = l.eval_w(pi / l.ts);
+    if hn.re < 0.0 && hn.im.abs() <= 1e-9 * hn.norm() && !phases.iter().any(|p| (p.0 - pi / l.ts).abs() < 1e-9 * p.0) {
+        phases.push((pi / l.ts, 1.0 / hn.norm()));
+    }
+    let cl_den = &l.den + &l.num;
+    let cl = DiscreteTf::new(l.num.clone(), cl_den, l.ts)?;
+    let stable = cl.stability()?.stable;
+    let gm = phases.iter().filter(|p| p.1.is_finite()).min_by(|a, b| a.1.ln().abs().total_cmp(&b.1.ln().abs())).copied();
+    let pm = gains.iter().min_by(|a, b| a.1.abs().total_cmp(&b.1.abs())).copied();
+    let dm = if gains.is_empty() {
+        None
+    } else if !stable {
+        Some(0.0)
+    } else {
+        gains.iter().map(|(w, p)| (if *p < 0.0 { p + 360.0 } else { *p }).to_radians() / w).reduce(f64::min)
+    };
+    Ok(DiscreteMargins {
+        gain_margin: gm.map(|p| p.1),
+        gain_margin_db: gm.map(|p| 20.0 * p.1.log10()),
+        phase_crossover_rad_s: gm.map(|p| p.0),
+        phase_margin_deg: pm.map(|p| p.1),
+        gain_crossover_rad_s: pm.map(|p| p.0),
+        delay_margin_s: dm,
+        closed_loop_stable: stable,
+        crossings_gain: gains,
+        crossings_phase: phases,
+    })
+}
+
+#[cfg(test)]
+mod analysis_tests {
+    use super::*;
+
+    /// Discrete P loop `K/(z - 1)` (a sampled integrator): closed-loop pole `1 - K`, stable for `0 < K < 2`;
+    /// phase crossover at the Nyquist frequency where `L = -K/2`, so `GM = 2/K`.
+    #[test]
+    fn sampled_integrator_loop() {
+        for k in [0.5, 1.0, 1.9, 2.1] {
+            let l = DiscreteTf::new(Poly::constant(k), Poly::new([1.0, -1.0]), 0.1).unwrap();
+            let m = discrete_margins(&l).unwrap();
+            assert_eq!(m.closed_loop_stable, k < 2.0, "K={k}");
+            assert!((m.gain_margin.unwrap() - 2.0 / k).abs() < 1e-9, "{:?}", m.gain_margin);
+            assert!((m.phase_crossover_rad_s.unwrap() - core::f64::consts::PI / 0.1).abs() < 1e-6);
+        }
+        // K = 1.5: |L| = 1.5/(2 sin(wT/2)) = 1 at wT = 2 asin(0.75); PM = 90 - (wT/2 in degrees)
+        let l = DiscreteTf::new(Poly::constant(1.5), Poly::new([1.0, -1.0]), 0.1).unwrap();
+        let m = discrete_margins(&l).unwrap();
+        let th = 2.0 * 0.75f64.asin();
+        assert!((m.gain_crossover_rad_s.unwrap() - th / 0.1).abs() < 1e-9);
+        assert!((m.phase_margin_deg.unwrap() - (90.0 - (th / 2.0).to_degrees())).abs() < 1e-9);
+        let h = DiscreteTf::new(Poly::constant(0.5), Poly::new([1.0, -0.5]), 0.1).unwrap();
+        let y = h.step(30);
+        // y[0] = 0, y[k] = 1 - 0.5^k
+        assert_eq!(y[0], 0.0);
+        assert!((y[5] - (1.0 - 0.5f64.powi(5))).abs() < 1e-15);
+        assert!(h.stability().unwrap().stable && (h.dc_gain().unwrap() - 1.0).abs() < 1e-15);
+    }
+
+    /// The ZOH discretization of a stable continuous loop keeps stability for a small sample time and its
+    /// phase margin approaches the continuous one less the hold's lag `w T/2`.
+    #[test]
+    fn zoh_margins_approach_the_continuous_ones() {
+        let g = crate::expr::parse("2*exp(-0.1*s)/(0.1*s+1)").unwrap();
+        let mc = crate::freq::margins(&g).unwrap();
+        let d = c2d(&g, 0.001, Method::Zoh, FractionalDelay::Thiran).unwrap().tf;
+        let md = discrete_margins(&d).unwrap();
+        assert!(md.closed_loop_stable);
+        let wc = mc.gain_crossover_rad_s.unwrap();
+        let expected_pm = mc.phase_margin_deg.unwrap() - (wc * 0.001 / 2.0).to_degrees();
+        assert!((md.phase_margin_deg.unwrap() - expected_pm).abs() < 0.05, "{:?} vs {expected_pm}", md.phase_margin_deg);
+        assert!((md.gain_crossover_rad_s.unwrap() - wc).abs() < 1e-3 * wc);
+    }
+}
