@@ -45,6 +45,9 @@ enum Cmd {
     Model {
         /// A model expression, e.g. "exp(-0.1*s)/(0.1*s+1)".
         expr: String,
+        /// Sample time (s): EXPR is then a discrete-time model in z.
+        #[arg(long, allow_hyphen_values = true)]
+        ts: Option<f64>,
     },
     /// Bode data: magnitude (ratio, dB) and unwrapped phase (degrees).
     Bode {
@@ -52,6 +55,9 @@ enum Cmd {
         expr: String,
         #[command(flatten)]
         range: Range,
+        /// Sample time (s): EXPR is then a discrete-time model in z.
+        #[arg(long, allow_hyphen_values = true)]
+        ts: Option<f64>,
     },
     /// Nyquist data `L(jw)` and the closed-loop stability verdict.
     Nyquist {
@@ -64,6 +70,9 @@ enum Cmd {
     Margin {
         /// A loop expression L(s).
         expr: String,
+        /// Sample time (s): EXPR is then a discrete-time model in z.
+        #[arg(long, allow_hyphen_values = true)]
+        ts: Option<f64>,
     },
     /// Sensitivity S = 1/(1+L), complementary sensitivity T = L/(1+L), their peaks Ms, Mt.
     Sensitivity {
@@ -99,6 +108,9 @@ enum Cmd {
         /// With --controller: the response to a unit step disturbance at the plant input instead of r.
         #[arg(long)]
         disturbance: bool,
+        /// Sample time (s): EXPR is then a discrete-time model in z (samples t = k Ts).
+        #[arg(long, allow_hyphen_values = true)]
+        ts: Option<f64>,
     },
     /// Impulse response with the exact delays (a strictly proper model).
     Impulse {
@@ -385,12 +397,29 @@ fn finite(x: f64) -> Value {
 
 fn run(cmd: Cmd) -> Out {
     match cmd {
-        Cmd::Model { expr } => model(&expr),
-        Cmd::Bode { expr, range } => bode(&expr, &range),
+        Cmd::Model { expr, ts: Some(ts) } => discrete_model(&expr, ts),
+        Cmd::Model { expr, ts: None } => model(&expr),
+        Cmd::Bode {
+            expr,
+            range,
+            ts: Some(ts),
+        } => discrete_bode(&expr, &range, ts),
+        Cmd::Bode {
+            expr,
+            range,
+            ts: None,
+        } => bode(&expr, &range),
         Cmd::Nyquist { expr, range } => nyquist(&expr, &range),
-        Cmd::Margin { expr } => margin(&expr),
+        Cmd::Margin { expr, ts: Some(ts) } => discrete_margin(&expr, ts),
+        Cmd::Margin { expr, ts: None } => margin(&expr),
         Cmd::Sensitivity { expr, range } => sensitivity(&expr, &range),
         Cmd::Routh { poly } => routh_cmd(&poly),
+        Cmd::Step {
+            expr,
+            points,
+            ts: Some(ts),
+            ..
+        } => discrete_step(&expr, ts, points),
         Cmd::Step {
             expr,
             t_final,
@@ -399,6 +428,7 @@ fn run(cmd: Cmd) -> Out {
             rise,
             controller,
             disturbance,
+            ts: None,
         } => step_cmd(
             &expr,
             t_final,
@@ -1167,4 +1197,155 @@ fn d2c_cmd(e: &str, ts: f64, method: &str, prewarp: Option<f64>) -> Out {
     );
     let v = json!({"num": num.coeffs(), "den": den.coeffs(), "ts": ts, "method": method});
     Ok((v, format!("G(s) = {g}")))
+}
+
+fn parse_discrete(e: &str, ts: f64) -> Result<seigyo::discrete::DiscreteTf, Failure> {
+    check_ts(ts)?;
+    let (n, d) = seigyo::expr::parse_z(e)?;
+    if !n.is_zero() && n.degree() > d.degree() {
+        return Err(usage(format!(
+            "\"{e}\" is not causal: the numerator's degree in z exceeds the denominator's"
+        )));
+    }
+    Ok(seigyo::discrete::DiscreteTf::new(n, d, ts)?)
+}
+
+fn discrete_model(e: &str, ts: f64) -> Out {
+    let h = parse_discrete(e, ts)?;
+    let st = h.stability()?;
+    let zeros = h.zeros()?;
+    let v = json!({
+        "num": h.num.coeffs(), "den": h.den.coeffs(), "ts": ts,
+        "poles": cvec(&st.poles), "zeros": cvec(&zeros),
+        "dc_gain": h.dc_gain().map(finite), "spectral_radius": st.spectral_radius, "stable": st.stable,
+    });
+    let list = |v: &[C64]| {
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.iter().map(fmt_c).collect::<Vec<_>>().join(", ")
+        }
+    };
+    let s = format!(
+        "discrete model, Ts = {} s\npoles:   {}\nzeros:   {}\ndc gain: {}\nstable:  {} (spectral radius {})",
+        fmt(ts),
+        list(&st.poles),
+        list(&zeros),
+        fmt_opt(h.dc_gain(), "inf"),
+        if st.stable { "yes" } else { "NO" },
+        fmt(st.spectral_radius)
+    );
+    Ok((v, s))
+}
+
+fn discrete_bode(e: &str, r: &Range, ts: f64) -> Out {
+    let h = parse_discrete(e, ts)?;
+    let k = if r.hz {
+        2.0 * std::f64::consts::PI
+    } else {
+        1.0
+    };
+    let wn = std::f64::consts::PI / ts;
+    let lo = r.w_min.map(|v| v * k).unwrap_or(wn * 1e-4);
+    let hi = r.w_max.map(|v| v * k).unwrap_or(wn).min(wn);
+    if !(lo > 0.0 && hi > lo) {
+        return Err(usage(format!(
+            "the range must satisfy 0 < w-min < w-max <= pi/Ts = {}",
+            fmt(wn / k)
+        )));
+    }
+    let w = seigyo::freq::logspace(lo, hi, r.points.unwrap_or(500).clamp(2, 1_000_000));
+    let resp: Vec<C64> = w.iter().map(|&x| h.eval_w(x)).collect();
+    let mag: Vec<f64> = resp.iter().map(|z| z.norm()).collect();
+    let ph: Vec<f64> = seigyo::freq::unwrap_phase(&resp)
+        .iter()
+        .map(|p| p.to_degrees())
+        .collect();
+    let mut v = json!({
+        "w_rad_s": w, "mag": mag.iter().map(|m| finite(*m)).collect::<Vec<_>>(),
+        "mag_db": mag.iter().map(|m| finite(20.0 * m.log10())).collect::<Vec<_>>(),
+        "phase_deg": ph.iter().map(|p| finite(*p)).collect::<Vec<_>>(), "ts": ts, "nyquist_rad_s": wn,
+    });
+    if r.hz {
+        v["f_hz"] = json!(
+            w.iter()
+                .map(|x| x / (2.0 * std::f64::consts::PI))
+                .collect::<Vec<_>>()
+        );
+    }
+    let mut s = format!(
+        "{:>14} {:>14} {:>12} {:>12}\n",
+        "w [rad/s]", "|H|", "|H| [dB]", "phase [deg]"
+    );
+    for i in 0..w.len() {
+        s += &format!(
+            "{:>14} {:>14} {:>12} {:>12}\n",
+            fmt(w[i]),
+            fmt(mag[i]),
+            fmt(20.0 * mag[i].log10()),
+            fmt(ph[i])
+        );
+    }
+    Ok((v, s.trim_end().to_string()))
+}
+
+fn discrete_margin(e: &str, ts: f64) -> Out {
+    let h = parse_discrete(e, ts)?;
+    let m = seigyo::discrete::discrete_margins(&h)?;
+    let v = json!({
+        "gain_margin": m.gain_margin.map(finite), "gain_margin_db": m.gain_margin_db.map(finite),
+        "phase_crossover_rad_s": m.phase_crossover_rad_s, "phase_margin_deg": m.phase_margin_deg,
+        "gain_crossover_rad_s": m.gain_crossover_rad_s, "delay_margin_s": m.delay_margin_s,
+        "closed_loop_stable": m.closed_loop_stable, "ts": ts,
+        "crossings": {
+            "gain": m.crossings_gain.iter().map(|(w, p)| json!({"w_rad_s": w, "phase_margin_deg": p})).collect::<Vec<_>>(),
+            "phase": m.crossings_phase.iter().map(|(w, g)| json!({"w_rad_s": w, "gain_margin": finite(*g)})).collect::<Vec<_>>(),
+        },
+    });
+    let s = format!(
+        "discrete loop, Ts = {} s (frequencies up to pi/Ts = {} rad/s)\ngain margin:  {} ({} dB) at {} rad/s\nphase margin: {} deg at {} rad/s\ndelay margin: {} s\nclosed loop:  {}",
+        fmt(ts),
+        fmt(std::f64::consts::PI / ts),
+        fmt_opt(m.gain_margin, "inf"),
+        fmt_opt(m.gain_margin_db, "inf"),
+        fmt_opt(m.phase_crossover_rad_s, "-"),
+        fmt_opt(m.phase_margin_deg, "inf"),
+        fmt_opt(m.gain_crossover_rad_s, "-"),
+        fmt_opt(m.delay_margin_s, "inf"),
+        if m.closed_loop_stable {
+            "stable"
+        } else {
+            "NOT stable"
+        }
+    );
+    Ok((v, s))
+}
+
+fn discrete_step(e: &str, ts: f64, points: usize) -> Out {
+    check_points(points)?;
+    let h = parse_discrete(e, ts)?;
+    let st = h.stability()?;
+    let y = h.step(points);
+    let t: Vec<f64> = (0..points).map(|k| k as f64 * ts).collect();
+    let yss = if st.stable { h.dc_gain() } else { None };
+    let v = json!({"t": t, "y": y.iter().map(|x| finite(*x)).collect::<Vec<_>>(), "ts": ts, "stable": st.stable,
+        "steady_state": yss.map(finite), "steady_state_error": yss.map(|v| finite(1.0 - v)), "horizon_s": t.last()});
+    let mut s = samples_text(&t, &y);
+    s += &format!(
+        "\nstable: {}   steady state: {}",
+        if st.stable { "yes" } else { "NO" },
+        fmt_opt(yss, "none")
+    );
+    if !st.stable {
+        return Err(Failure {
+            code: 2,
+            kind: "unstable".into(),
+            message: format!(
+                "the discrete model is unstable (spectral radius {})",
+                fmt(st.spectral_radius)
+            ),
+            partial: Some((v, s)),
+        });
+    }
+    Ok((v, s))
 }

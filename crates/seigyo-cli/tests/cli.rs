@@ -558,3 +558,29 @@ fn c2d_and_d2c_commands() {
         );
     }
 }
+
+#[test]
+fn discrete_models_with_ts() {
+    let v = json(&["model", "0.5/(z-0.5)", "--ts", "0.1"]);
+    assert_eq!(v["stable"], true);
+    assert_eq!(v["dc_gain"], 1.0);
+    assert!((v["poles"][0]["re"].as_f64().unwrap() - 0.5).abs() < 1e-15);
+    let v = json(&["margin", "1.5/(z-1)", "--ts", "0.1"]);
+    assert!((v["gain_margin"].as_f64().unwrap() - 2.0 / 1.5).abs() < 1e-9);
+    assert_eq!(v["closed_loop_stable"], true);
+    assert!(v["crossings"]["gain"][0]["w_rad_s"].is_f64());
+    let v = json(&["bode", "1/(z-0.5)", "--ts", "0.1", "--points", "20"]);
+    assert_eq!(v["w_rad_s"].as_array().unwrap().len(), 20);
+    assert!((v["w_rad_s"][19].as_f64().unwrap() - std::f64::consts::PI / 0.1).abs() < 1e-9);
+    let v = json(&["step", "0.5/(z-0.5)", "--ts", "0.1", "--points", "10"]);
+    assert!((v["y"][3].as_f64().unwrap() - 0.875).abs() < 1e-15);
+    for bad in [
+        vec!["step", "1/(z-1.5)", "--ts", "0.1"],
+        vec!["model", "z^2/(z-1)", "--ts", "0.1"],
+        vec!["model", "1/(s+1)", "--ts", "0.1"],
+        vec!["margin", "1/(z-0.5)", "--ts", "-1"],
+    ] {
+        let (code, _, err) = seigyo(&bad);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+    }
+}

@@ -137,14 +137,20 @@ mod tests {
         let installed = std::process::Command::new("rustup")
             .args(["target", "list", "--installed"])
             .output()
-            .map(|o| std::string::String::from_utf8_lossy(&o.stdout).lines().any(|l| l.trim() == "thumbv7em-none-eabihf"))
+            .map(|o| {
+                std::string::String::from_utf8_lossy(&o.stdout)
+                    .lines()
+                    .any(|l| l.trim() == "thumbv7em-none-eabihf")
+            })
             .unwrap_or(false);
         if !installed {
             assert!(
                 std::env::var("SEIGYO_REQUIRE_BARE_METAL").is_err(),
                 "thumbv7em-none-eabihf is not installed: rustup target add thumbv7em-none-eabihf"
             );
-            std::eprintln!("skipped: thumbv7em-none-eabihf not installed (rustup target add thumbv7em-none-eabihf)");
+            std::eprintln!(
+                "skipped: thumbv7em-none-eabihf not installed (rustup target add thumbv7em-none-eabihf)"
+            );
             return;
         }
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());

@@ -656,12 +656,20 @@ impl DiscreteTf {
         let mut p = self.den.roots()?;
         p.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         let rho = p.first().map(|z| z.norm()).unwrap_or(0.0);
-        Ok(DiscreteStability { poles: p, spectral_radius: rho, stable: rho < 1.0 - 1e-12 })
+        Ok(DiscreteStability {
+            poles: p,
+            spectral_radius: rho,
+            stable: rho < 1.0 - 1e-12,
+        })
     }
 
     /// Zeros.
     pub fn zeros(&self) -> Result<Vec<C64>> {
-        if self.num.is_zero() { Ok(Vec::new()) } else { self.num.roots() }
+        if self.num.is_zero() {
+            Ok(Vec::new())
+        } else {
+            self.num.roots()
+        }
     }
 
     /// The response to `u` (zero initial conditions): the difference equation.
@@ -735,7 +743,11 @@ pub fn discrete_margins(l: &DiscreteTf) -> Result<DiscreteMargins> {
         let fa0 = f(a);
         for _ in 0..100 {
             let m = 0.5 * (a + b);
-            if (f(m) > 0.0) == (fa0 > 0.0) { a = m } else { b = m }
+            if (f(m) > 0.0) == (fa0 > 0.0) {
+                a = m
+            } else {
+                b = m
+            }
         }
         0.5 * (a + b)
     };
@@ -749,7 +761,10 @@ pub fn discrete_margins(l: &DiscreteTf) -> Result<DiscreteMargins> {
             pm -= 360.0 * ((pm + 180.0) / 360.0).floor();
             gains.push((wc, pm));
         }
-        let (ka, kb) = (((ph[i - 1] - pi) / (2.0 * pi)).floor(), ((ph[i] - pi) / (2.0 * pi)).floor());
+        let (ka, kb) = (
+            ((ph[i - 1] - pi) / (2.0 * pi)).floor(),
+            ((ph[i] - pi) / (2.0 * pi)).floor(),
+        );
         if ka != kb {
             let level = pi + 2.0 * pi * ka.max(kb);
             let base = ph[i - 1];
@@ -760,20 +775,33 @@ pub fn discrete_margins(l: &DiscreteTf) -> Result<DiscreteMargins> {
     }
     // At the Nyquist frequency the response is real: a crossing there if it is negative.
     let hn = l.eval_w(pi / l.ts);
-    if hn.re < 0.0 && hn.im.abs() <= 1e-9 * hn.norm() && !phases.iter().any(|p| (p.0 - pi / l.ts).abs() < 1e-9 * p.0) {
+    if hn.re < 0.0
+        && hn.im.abs() <= 1e-9 * hn.norm()
+        && !phases.iter().any(|p| (p.0 - pi / l.ts).abs() < 1e-9 * p.0)
+    {
         phases.push((pi / l.ts, 1.0 / hn.norm()));
     }
     let cl_den = &l.den + &l.num;
     let cl = DiscreteTf::new(l.num.clone(), cl_den, l.ts)?;
     let stable = cl.stability()?.stable;
-    let gm = phases.iter().filter(|p| p.1.is_finite()).min_by(|a, b| a.1.ln().abs().total_cmp(&b.1.ln().abs())).copied();
-    let pm = gains.iter().min_by(|a, b| a.1.abs().total_cmp(&b.1.abs())).copied();
+    let gm = phases
+        .iter()
+        .filter(|p| p.1.is_finite())
+        .min_by(|a, b| a.1.ln().abs().total_cmp(&b.1.ln().abs()))
+        .copied();
+    let pm = gains
+        .iter()
+        .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .copied();
     let dm = if gains.is_empty() {
         None
     } else if !stable {
         Some(0.0)
     } else {
-        gains.iter().map(|(w, p)| (if *p < 0.0 { p + 360.0 } else { *p }).to_radians() / w).reduce(f64::min)
+        gains
+            .iter()
+            .map(|(w, p)| (if *p < 0.0 { p + 360.0 } else { *p }).to_radians() / w)
+            .reduce(f64::min)
     };
     Ok(DiscreteMargins {
         gain_margin: gm.map(|p| p.1),
@@ -800,7 +828,11 @@ mod analysis_tests {
             let l = DiscreteTf::new(Poly::constant(k), Poly::new([1.0, -1.0]), 0.1).unwrap();
             let m = discrete_margins(&l).unwrap();
             assert_eq!(m.closed_loop_stable, k < 2.0, "K={k}");
-            assert!((m.gain_margin.unwrap() - 2.0 / k).abs() < 1e-9, "{:?}", m.gain_margin);
+            assert!(
+                (m.gain_margin.unwrap() - 2.0 / k).abs() < 1e-9,
+                "{:?}",
+                m.gain_margin
+            );
             assert!((m.phase_crossover_rad_s.unwrap() - core::f64::consts::PI / 0.1).abs() < 1e-6);
         }
         // K = 1.5: |L| = 1.5/(2 sin(wT/2)) = 1 at wT = 2 asin(0.75); PM = 90 - (wT/2 in degrees)
@@ -823,12 +855,18 @@ mod analysis_tests {
     fn zoh_margins_approach_the_continuous_ones() {
         let g = crate::expr::parse("2*exp(-0.1*s)/(0.1*s+1)").unwrap();
         let mc = crate::freq::margins(&g).unwrap();
-        let d = c2d(&g, 0.001, Method::Zoh, FractionalDelay::Thiran).unwrap().tf;
+        let d = c2d(&g, 0.001, Method::Zoh, FractionalDelay::Thiran)
+            .unwrap()
+            .tf;
         let md = discrete_margins(&d).unwrap();
         assert!(md.closed_loop_stable);
         let wc = mc.gain_crossover_rad_s.unwrap();
         let expected_pm = mc.phase_margin_deg.unwrap() - (wc * 0.001 / 2.0).to_degrees();
-        assert!((md.phase_margin_deg.unwrap() - expected_pm).abs() < 0.05, "{:?} vs {expected_pm}", md.phase_margin_deg);
+        assert!(
+            (md.phase_margin_deg.unwrap() - expected_pm).abs() < 0.05,
+            "{:?} vs {expected_pm}",
+            md.phase_margin_deg
+        );
         assert!((md.gain_crossover_rad_s.unwrap() - wc).abs() < 1e-3 * wc);
     }
 }
