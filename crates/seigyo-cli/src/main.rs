@@ -180,6 +180,40 @@ enum Cmd {
         #[arg(long, allow_hyphen_values = true)]
         prewarp_rad_s: Option<f64>,
     },
+    /// A ready Rust snippet for `seigyo-runtime` and a JSON coefficient file: a PID from its gains
+    /// (`--pid K,Ti,Td --ts T`) or a controller transfer function (`EXPR --ts T`, continuous in s and
+    /// discretized with --method, or already discrete with --discrete).
+    Export {
+        /// A controller transfer function (in s, or in z with --discrete).
+        expr: Option<String>,
+        /// PID gains K,Ti,Td (standard form; Ti = inf for no integral action).
+        #[arg(long)]
+        pid: Option<String>,
+        /// Sample time (s).
+        #[arg(long, allow_hyphen_values = true)]
+        ts: f64,
+        /// Discretization of a continuous EXPR.
+        #[arg(long, default_value = "tustin")]
+        method: String,
+        /// Prewarp frequency (rad/s) for --method prewarp.
+        #[arg(long, allow_hyphen_values = true)]
+        prewarp_rad_s: Option<f64>,
+        /// EXPR is already a discrete transfer function in z.
+        #[arg(long)]
+        discrete: bool,
+        /// PID algorithm: position or velocity.
+        #[arg(long, default_value = "position")]
+        algorithm: String,
+        /// Output limits LO,HI for the PID.
+        #[arg(long, allow_hyphen_values = true)]
+        limits: Option<String>,
+        /// Scalar type of the snippet: f32 or f64.
+        #[arg(long, default_value = "f32")]
+        scalar: String,
+        /// Write `controller.rs` and `controller.json` into this directory (else print the snippet).
+        #[arg(short = 'o', long)]
+        out: Option<std::path::PathBuf>,
+    },
     /// Kitamori's denominator series: the Maclaurin coefficients a0, a1, ... of 1/G(s), delay included.
     Series {
         /// A model expression.
@@ -452,6 +486,29 @@ fn run(cmd: Cmd) -> Out {
             order,
         } => pade_cmd(expr.as_deref(), delay, num, den, order),
         Cmd::Series { expr, terms } => series_cmd(&expr, terms),
+        Cmd::Export {
+            expr,
+            pid,
+            ts,
+            method,
+            prewarp_rad_s,
+            discrete,
+            algorithm,
+            limits,
+            scalar,
+            out,
+        } => export_cmd(ExportArgs {
+            expr,
+            pid,
+            ts,
+            method,
+            prewarp_rad_s,
+            discrete,
+            algorithm,
+            limits,
+            scalar,
+            out,
+        }),
         Cmd::C2d {
             expr,
             ts,
@@ -1348,4 +1405,202 @@ fn discrete_step(e: &str, ts: f64, points: usize) -> Out {
         });
     }
     Ok((v, s))
+}
+
+struct ExportArgs {
+    expr: Option<String>,
+    pid: Option<String>,
+    ts: f64,
+    method: String,
+    prewarp_rad_s: Option<f64>,
+    discrete: bool,
+    algorithm: String,
+    limits: Option<String>,
+    scalar: String,
+    out: Option<std::path::PathBuf>,
+}
+
+fn parse_numbers(text: &str, n: usize, what: &str) -> Result<Vec<f64>, Failure> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            usage(format!(
+                "{what} expects {n} comma-separated numbers, got \"{text}\""
+            ))
+        })?;
+    if v.len() != n || v.iter().any(|x| x.is_nan()) {
+        return Err(usage(format!(
+            "{what} expects {n} comma-separated numbers, got \"{text}\""
+        )));
+    }
+    Ok(v)
+}
+
+/// A Rust literal of `x` for the chosen scalar type.
+fn lit(x: f64, scalar: &str) -> String {
+    if x.is_infinite() {
+        return format!(
+            "{scalar}::{}",
+            if x > 0.0 { "INFINITY" } else { "NEG_INFINITY" }
+        );
+    }
+    let s = format!("{x:e}");
+    format!("{s}_{scalar}")
+}
+
+fn export_cmd(a: ExportArgs) -> Out {
+    check_ts(a.ts)?;
+    if a.scalar != "f32" && a.scalar != "f64" {
+        return Err(usage(format!(
+            "--scalar must be f32 or f64, got {}",
+            a.scalar
+        )));
+    }
+    let sc = a.scalar.as_str();
+    let limits = match &a.limits {
+        Some(l) => {
+            let v = parse_numbers(l, 2, "--limits")?;
+            if !(v[0] < v[1]) {
+                return Err(usage(format!("--limits needs LO < HI, got {l}")));
+            }
+            Some((v[0], v[1]))
+        }
+        None => None,
+    };
+    let (snippet, v) = match (&a.expr, &a.pid) {
+        (Some(_), Some(_)) => {
+            return Err(usage(
+                "give either a controller EXPR or --pid K,Ti,Td, not both".into(),
+            ));
+        }
+        (None, None) => return Err(usage("give a controller EXPR or --pid K,Ti,Td".into())),
+        (None, Some(p)) => {
+            let g = parse_numbers(p, 3, "--pid")?;
+            let (k, ti, td) = (g[0], g[1], g[2]);
+            if !(k.is_finite() && td.is_finite() && td >= 0.0 && (ti > 0.0)) {
+                return Err(usage(format!(
+                    "--pid needs finite K, Ti > 0 (or inf) and Td >= 0, got {p}"
+                )));
+            }
+            let ti_lit = if ti.is_finite() {
+                format!("Some({})", lit(ti, sc))
+            } else {
+                "None".into()
+            };
+            let alg = match a.algorithm.as_str() {
+                "position" => "PositionPid::new(cfg)",
+                "velocity" => {
+                    if !ti.is_finite() {
+                        return Err(usage(
+                            "the velocity algorithm needs integral action (finite Ti)".into(),
+                        ));
+                    }
+                    "VelocityPid::new(&cfg).expect(\"integral action\")"
+                }
+                other => {
+                    return Err(usage(format!(
+                        "--algorithm must be position or velocity, got {other}"
+                    )));
+                }
+            };
+            let ty = if a.algorithm == "position" {
+                "PositionPid"
+            } else {
+                "VelocityPid"
+            };
+            let mut body = format!(
+                "    let mut cfg = PidConfig::new({}, {ti_lit}, {}, {});\n",
+                lit(k, sc),
+                lit(td, sc),
+                lit(a.ts, sc)
+            );
+            if let Some((lo, hi)) = limits {
+                body += &format!(
+                    "    cfg.limits = ({}, {});\n    cfg.anti_windup = AntiWindup::Clamping;\n",
+                    lit(lo, sc),
+                    lit(hi, sc)
+                );
+            }
+            let snippet = format!(
+                "// Generated by `seigyo export`: {} PID, K = {k}, Ti = {ti}, Td = {td}, Ts = {} s.\n#[allow(unused_imports)]\nuse seigyo_runtime::{{AntiWindup, PidConfig, PositionPid, VelocityPid}};\n\n/// The controller; call `update(r, y, manual)` once per sample.\n#[allow(unused_mut)]\npub fn controller() -> {ty}<{sc}> {{\n{body}    {alg}\n}}\n",
+                a.algorithm, a.ts
+            );
+            let v = json!({"kind": "pid", "algorithm": a.algorithm, "k": k, "ti": finite(ti), "td": td, "ts": a.ts,
+                "limits": limits.map(|(l, h)| json!([l, h])), "scalar": sc});
+            (snippet, v)
+        }
+        (Some(e), None) => {
+            let h = if a.discrete {
+                parse_discrete(e, a.ts)?
+            } else {
+                let m = seigyo::discrete::Method::parse(&a.method, a.prewarp_rad_s)?;
+                let g = parse_model(e)?;
+                seigyo::discrete::c2d(&g, a.ts, m, Default::default())?.tf
+            };
+            let ss = seigyo::ss::StateSpace::from_polys(&h.num, &h.den)?;
+            let n = ss.nstates();
+            let row = |i: usize| {
+                (0..n)
+                    .map(|j| lit(ss.a[(i, j)], sc))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let amat = (0..n)
+                .map(|i| format!("[{}]", row(i)))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let bvec = (0..n)
+                .map(|i| lit(ss.b[(i, 0)], sc))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let cvec_ = (0..n)
+                .map(|j| lit(ss.c[(0, j)], sc))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let d = lit(ss.d[(0, 0)], sc);
+            let snippet = format!(
+                "// Generated by `seigyo export`: H(z) = ({})/({}), Ts = {} s.\nuse seigyo_runtime::StateSpaceController;\n\n/// The controller; call `update(e)` once per sample with the control error.\npub fn controller() -> StateSpaceController<{sc}, {n}> {{\n    StateSpaceController::new([{amat}], [{bvec}], [{cvec_}], {d})\n}}\n",
+                seigyo::Poly::new(h.num.coeffs().to_vec())
+                    .to_string()
+                    .replace('s', "z"),
+                seigyo::Poly::new(h.den.coeffs().to_vec())
+                    .to_string()
+                    .replace('s', "z"),
+                a.ts
+            );
+            let v = json!({"kind": "state_space", "num": h.num.coeffs(), "den": h.den.coeffs(), "ts": a.ts,
+                "a": (0..n).map(|i| (0..n).map(|j| ss.a[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+                "b": (0..n).map(|i| ss.b[(i, 0)]).collect::<Vec<_>>(),
+                "c": (0..n).map(|j| ss.c[(0, j)]).collect::<Vec<_>>(), "d": ss.d[(0, 0)], "scalar": sc});
+            (snippet, v)
+        }
+    };
+    let mut v = v;
+    v["snippet"] = json!(snippet);
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| usage(format!("cannot create {}: {e}", dir.display())))?;
+        std::fs::write(dir.join("controller.rs"), &snippet)
+            .map_err(|e| usage(format!("cannot write controller.rs: {e}")))?;
+        let mut coeffs = v.clone();
+        if let Some(o) = coeffs.as_object_mut() {
+            o.remove("snippet");
+        }
+        std::fs::write(
+            dir.join("controller.json"),
+            serde_json::to_string_pretty(&coeffs).map_err(internal)?,
+        )
+        .map_err(|e| usage(format!("cannot write controller.json: {e}")))?;
+        return Ok((
+            v,
+            format!(
+                "wrote {} and {}",
+                dir.join("controller.rs").display(),
+                dir.join("controller.json").display()
+            ),
+        ));
+    }
+    Ok((v, snippet.trim_end().to_string()))
 }

@@ -584,3 +584,140 @@ fn discrete_models_with_ts() {
         assert_eq!(code, 2, "{bad:?}: {err}");
     }
 }
+
+/// `seigyo export` writes a snippet that compiles against `seigyo-runtime` and runs the controller the
+/// design side predicts: the exported state-space controller's response to a unit error step equals the
+/// difference equation of the exported H(z), sample for sample.
+#[test]
+fn exported_snippets_compile_and_run() {
+    let dir = std::env::temp_dir().join(format!("seigyo-export-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let runtime = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../seigyo-runtime")
+        .canonicalize()
+        .unwrap();
+    // PID snippet and transfer-function snippet
+    let (code, _, err) = seigyo(&[
+        "export",
+        "--pid",
+        "0.8,1,0.1",
+        "--ts",
+        "0.01",
+        "--limits",
+        "-1,1",
+        "-o",
+        dir.join("pid").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = seigyo(&[
+        "export",
+        "0.8*(1 + 1/s)/(0.05*s + 1)",
+        "--ts",
+        "0.01",
+        "--scalar",
+        "f64",
+        "-o",
+        dir.join("tf").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let coeffs: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("tf/controller.json")).unwrap())
+            .unwrap();
+    let proj = dir.join("proj");
+    std::fs::create_dir_all(proj.join("src")).unwrap();
+    std::fs::write(
+        proj.join("Cargo.toml"),
+        format!("[package]\nname = \"export-check\"\nversion = \"0.0.0\"\nedition = \"2021\"\n\n[dependencies]\nseigyo-runtime = {{ path = {:?} }}\n\n[workspace]\n", runtime),
+    )
+    .unwrap();
+    std::fs::copy(dir.join("pid/controller.rs"), proj.join("src/pid.rs")).unwrap();
+    std::fs::copy(dir.join("tf/controller.rs"), proj.join("src/tf.rs")).unwrap();
+    std::fs::write(
+        proj.join("src/main.rs"),
+        "mod pid;\nmod tf;\nfn main() {\n    let mut p = pid::controller();\n    let _ = p.update(1.0, 0.0, 0.0);\n    let mut c = tf::controller();\n    for _ in 0..20 {\n        println!(\"{:e}\", c.update(1.0).0);\n    }\n}\n",
+    )
+    .unwrap();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args(["run", "--quiet", "--offline"])
+        .current_dir(&proj)
+        .env("CARGO_TARGET_DIR", proj.join("target"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let got: Vec<f64> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| l.trim().parse().unwrap())
+        .collect();
+    // Expected: the difference equation of H(z) = num/den for a unit step.
+    let num: Vec<f64> = coeffs["num"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let den: Vec<f64> = coeffs["den"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let n = den.len();
+    let mut b = vec![0.0; n - num.len()];
+    b.extend(num);
+    let mut y: Vec<f64> = Vec::new();
+    for k in 0..20 {
+        let mut acc: f64 = (0..n).filter(|&i| k >= i).map(|i| b[i]).sum();
+        for i in 1..n {
+            if k >= i {
+                acc -= den[i] * y[k - i];
+            }
+        }
+        y.push(acc / den[0]);
+    }
+    for (k, (a, e)) in got.iter().zip(&y).enumerate() {
+        assert!(
+            (a - e).abs() < 1e-12 * e.abs().max(1.0),
+            "k={k}: {a} vs {e}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn export_bad_input() {
+    for bad in [
+        vec!["export", "--ts", "0.01"],
+        vec!["export", "1/s", "--pid", "1,1,0", "--ts", "0.01"],
+        vec!["export", "--pid", "1,x,0", "--ts", "0.01"],
+        vec!["export", "--pid", "1,-1,0", "--ts", "0.01"],
+        vec![
+            "export",
+            "--pid",
+            "1,inf,0",
+            "--ts",
+            "0.01",
+            "--algorithm",
+            "velocity",
+        ],
+        vec![
+            "export", "--pid", "1,1,0", "--ts", "0.01", "--limits", "2,1",
+        ],
+        vec![
+            "export", "--pid", "1,1,0", "--ts", "0.01", "--scalar", "f16",
+        ],
+        vec!["export", "s", "--ts", "0.01"],
+        vec!["export", "--pid", "1,1,0", "--ts", "0"],
+    ] {
+        let (code, _, err) = seigyo(&bad);
+        assert!(code == 1 || code == 2, "{bad:?}: {code}");
+        assert!(
+            !err.contains("panicked") && !err.trim().is_empty(),
+            "{bad:?}"
+        );
+    }
+}
