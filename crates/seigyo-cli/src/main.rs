@@ -166,7 +166,7 @@ enum Cmd {
         #[arg(long, default_value = "thiran")]
         fractional: String,
     },
-    /// Continuous model of a discrete one: d2c EXPR_IN_Z --ts T --method tustin|prewarp|forward|backward.
+    /// Continuous model of a discrete one: d2c EXPR_IN_Z --ts T --method zoh|tustin|prewarp|forward|backward.
     D2c {
         /// A discrete-time transfer function in z, e.g. "(0.1*z + 0.1)/(z - 0.8)".
         expr: String,
@@ -1148,8 +1148,16 @@ fn pade_cmd(
             let m = num.unwrap_or(n);
             let (p, q) = approx::pade_delay(t, m, n)?;
             let valid = approx::pade_valid_wt(m, n, 0.1)?;
+            // The approximation error against frequency, two decades either side of 1/T.
+            let w = if t > 0.0 {
+                seigyo::freq::logspace(0.01 / t, 100.0 / t, 81)
+            } else {
+                Vec::new()
+            };
+            let err = approx::pade_error(t, m, n, &w)?;
             let v = json!({"num": p.coeffs(), "den": q.coeffs(), "delay_s": t, "orders": [m, n],
-                "valid_w_rad_s": if t > 0.0 { finite(valid / t) } else { Value::Null }});
+                "valid_w_rad_s": if t > 0.0 { finite(valid / t) } else { Value::Null },
+                "error": {"w_rad_s": w, "abs_error": err}});
             let s = format!(
                 "exp(-{t}*s) ~ ({p})/({q})\n[{m}/{n}] Padé approximant: |error| < 0.1 for w < {} rad/s",
                 if t > 0.0 {

@@ -477,11 +477,66 @@ fn matched(n: &Poly, d: &Poly, ts: f64, warnings: &mut Vec<String>) -> Result<(P
     Ok((nz.scale(k), pz))
 }
 
-/// `d2c` for the invertible substitution methods (forward, backward, Tustin, prewarp): the inverse Möbius
-/// map `z = (d s - b)/(a - c s)`.
+/// `d2c` by zero-order hold: the matrix logarithm of `[[Phi, Gamma], [0, I]]` divided by `T` gives
+/// `[[A, B], [0, 0]]` (the inverse of the ZOH's matrix exponential). Poles at `z = 0` (whole-sample delays
+/// `z^-d`) become the delay `d T`; other poles on the closed negative real axis have no continuous
+/// counterpart and are refused.
+fn d2c_zoh(h: &DiscreteTf) -> Result<Tf> {
+    let d = h.den.zero_root_multiplicity();
+    let den = h.den.deflate_zero_roots(d);
+    let (num, d_extra) = {
+        // Numerator factors z^j cancel against the delay first.
+        let j = h.num.zero_root_multiplicity().min(d);
+        (h.num.deflate_zero_roots(j), d - j)
+    };
+    if num.degree() > den.degree() {
+        return Err(Error::Unsupported(
+            "d2c: the model without its z^-d delay is not causal".into(),
+        ));
+    }
+    let ss = StateSpace::from_polys(&num, &den)?;
+    let n = ss.nstates();
+    let m = Mat::from_fn(n + 1, n + 1, |i, j| {
+        if i < n && j < n {
+            ss.a[(i, j)]
+        } else if i < n {
+            ss.b[(i, 0)]
+        } else if j == n {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let l = linalg::logm(m.as_ref())?;
+    let a = Mat::from_fn(n, n, |i, j| l[(i, j)] / h.ts);
+    let b = Mat::from_fn(n, 1, |i, _| l[(i, n)] / h.ts);
+    let cont = StateSpace::new(a, b, ss.c.clone(), ss.d.clone())?;
+    let g = cont.to_tf(0, 0)?;
+    let delay = d_extra as f64 * h.ts;
+    let (gn, gd) = (
+        g.num().as_poly().unwrap_or_default(),
+        g.den().as_poly().unwrap_or_default(),
+    );
+    let s = gd.norm_inf().max(gn.norm_inf());
+    let clean = |p: Poly| -> Poly {
+        Poly::new(
+            p.raw()
+                .iter()
+                .map(|c| if c.abs() <= 1e-12 * s { 0.0 } else { *c })
+                .collect::<Vec<_>>(),
+        )
+    };
+    Tf::with_delay(clean(gn), clean(gd), delay)
+}
+
+/// `d2c` for zero-order hold (matrix logarithm) and for the invertible substitution methods (forward,
+/// backward, Tustin, prewarp: the inverse Möbius map `z = (d s - b)/(a - c s)`).
 pub fn d2c(h: &DiscreteTf, method: Method) -> Result<Tf> {
+    if method == Method::Zoh {
+        return d2c_zoh(h);
+    }
     let m = method.mobius(h.ts).ok_or_else(|| {
-        Error::Unsupported(format!("d2c by {method:?} is not available yet (needs a matrix logarithm); use tustin, prewarp, forward or backward"))
+        Error::Unsupported(format!("d2c by {method:?} is not available (it is not invertible in closed form); use zoh, tustin, prewarp, forward or backward"))
     })?;
     // s = (a z + b)/(c z + d)  =>  z = (d s - b)/(-c s + a)
     let inv = [m[3], -m[1], -m[2], m[0]];
@@ -557,6 +612,22 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn zoh_round_trip_with_delay() {
+        let g = parse("(2*s+1)*exp(-0.3*s)/(s^2+0.6*s+4)").unwrap();
+        let h = c2d(&g, 0.1, Method::Zoh, FractionalDelay::Thiran).unwrap();
+        assert_eq!(h.delay_samples, 3);
+        let back = d2c(&h.tf, Method::Zoh).unwrap();
+        assert_eq!(back.delays(), vec![0.30000000000000004]);
+        for w in [0.1, 1.0, 3.0, 10.0] {
+            let (a, b) = (g.eval_jw(w), back.eval_jw(w));
+            assert!((a - b).norm() < 1e-9 * a.norm().max(1.0), "{w}: {a} vs {b}");
+        }
+        // a pole on the negative real axis has no continuous counterpart
+        let bad = DiscreteTf::new(Poly::constant(1.0), Poly::new([1.0, 0.5]), 0.1).unwrap();
+        assert!(d2c(&bad, Method::Zoh).is_err());
     }
 
     #[test]

@@ -318,6 +318,69 @@ pub fn expm_small(a: &[f64], n: usize) -> Result<Vec<f64>> {
     Ok(r)
 }
 
+/// Principal matrix logarithm by inverse scaling and squaring: Denman–Beavers square roots until
+/// `||A - I||_1 <= 0.25`, then the series `log(I + X) = X - X^2/2 + ...` to 60 terms, times `2^k` (Higham,
+/// *Functions of Matrices*, 2008, §11.5 and §6.3). Fails for a matrix with eigenvalues on the closed negative
+/// real axis (no real logarithm). Hand-written: faer 0.24 has none.
+pub fn logm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    use faer::linalg::solvers::Solve;
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(Error::InvalidInput("logm needs a square matrix".into()));
+    }
+    for z in eigenvalues(a)? {
+        if z.re <= 0.0 && z.im.abs() <= 1e-12 * z.norm().max(1e-300) {
+            return Err(Error::Unsupported(format!(
+                "the matrix has the eigenvalue {z} on the closed negative real axis: it has no real logarithm"
+            )));
+        }
+    }
+    let eye = Mat::<f64>::identity(n, n);
+    let norm1 = |m: &Mat<f64>| {
+        (0..n)
+            .map(|j| (0..n).map(|i| m[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let mut y = a.to_owned();
+    let mut k = 0;
+    while norm1(&(&y - &eye)) > 0.25 {
+        if k > 60 {
+            return Err(Error::Numerical(
+                "logm: square roots did not converge".into(),
+            ));
+        }
+        // Denman–Beavers iteration for sqrt(y).
+        let mut yy = y.clone();
+        let mut zz = eye.clone();
+        for _ in 0..100 {
+            let yi = yy.partial_piv_lu().solve(&eye);
+            let zi = zz.partial_piv_lu().solve(&eye);
+            let yn = (&yy + &zi) * 0.5;
+            let zn = (&zz + &yi) * 0.5;
+            let diff = norm1(&(&yn - &yy));
+            yy = yn;
+            zz = zn;
+            if diff <= 1e-15 * norm1(&yy) {
+                break;
+            }
+        }
+        y = yy;
+        k += 1;
+    }
+    let x = &y - &eye;
+    let mut term = x.clone();
+    let mut acc = x.clone();
+    for j in 2..=60 {
+        term = &term * &x;
+        let c = if j % 2 == 0 { -1.0 } else { 1.0 } / j as f64;
+        acc = &acc + &(&term * c);
+        if norm1(&term) * (1.0 / j as f64) < 1e-18 * norm1(&acc).max(1e-300) {
+            break;
+        }
+    }
+    Ok(&acc * 2f64.powi(k))
+}
+
 /// Parlett–Reinsch balancing of a dense row-major `n × n` matrix in place, by powers of two.
 pub fn balance(a: &mut [f64], n: usize) {
     const RADIX: f64 = 2.0;
@@ -654,6 +717,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn logm_inverts_expm() {
+        let a = Mat::from_fn(3, 3, |i, j| {
+            [[-1.0, 2.0, 0.0], [-2.0, -1.0, 0.5], [0.0, 0.3, -4.0]][i][j]
+        });
+        let e = expm(a.as_ref()).unwrap();
+        let l = logm(e.as_ref()).unwrap();
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!(
+                    (l[(i, j)] - a[(i, j)]).abs() < 1e-12,
+                    "{i},{j}: {} vs {}",
+                    l[(i, j)],
+                    a[(i, j)]
+                );
+            }
+        }
+        let neg = Mat::from_fn(1, 1, |_, _| -2.0);
+        assert!(logm(neg.as_ref()).is_err());
     }
 
     #[test]

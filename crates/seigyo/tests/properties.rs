@@ -94,3 +94,24 @@ proptest! {
         let _ = seigyo::expr::parse_poly(&s);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// `d2c(c2d(G)) = G` for the invertible methods, on random stable systems (poles in [-5, -0.2], sample
+    /// times well inside the poles' bandwidth), compared on the imaginary axis.
+    #[test]
+    fn c2d_d2c_round_trips(num in prop::collection::vec(-3.0f64..3.0, 1..3), poles in prop::collection::vec(0.2f64..5.0, 2..4),
+                           ts in 0.01f64..0.1, which in 0usize..5, w in 0.05f64..5.0) {
+        use seigyo::discrete::{c2d, d2c, FractionalDelay, Method};
+        let roots: Vec<C64> = poles.iter().map(|p| C64::new(-p, 0.0)).collect();
+        let n = Poly::new(num);
+        prop_assume!(!n.is_zero());
+        let g = Tf::rational(n, Poly::from_roots(&roots, 1.0)).unwrap();
+        let m = [Method::Zoh, Method::Tustin, Method::Prewarp(1.0), Method::Forward, Method::Backward][which];
+        let h = c2d(&g, ts, m, FractionalDelay::Thiran).unwrap();
+        let back = d2c(&h.tf, m).unwrap();
+        let (a, b) = (g.eval_jw(w), back.eval_jw(w));
+        prop_assert!((a - b).norm() <= 1e-7 * a.norm().max(1e-3), "{m:?} ts={ts}: {a} vs {b}");
+    }
+}
