@@ -151,8 +151,23 @@ enum Cmd {
     },
     /// Discretize a model: c2d EXPR --ts T --method zoh|foh|impulse|forward|backward|tustin|prewarp|matched.
     C2d {
-        /// A continuous model (rational apart from one input/output delay).
-        expr: String,
+        /// A continuous model (rational apart from one input/output delay); or give --a --b --c --d.
+        expr: Option<String>,
+        /// State-space input: A as "[a11 a12; a21 a22]".
+        #[arg(long, allow_hyphen_values = true)]
+        a: Option<String>,
+        /// State-space input: B.
+        #[arg(long, allow_hyphen_values = true)]
+        b: Option<String>,
+        /// State-space input: C.
+        #[arg(long, allow_hyphen_values = true)]
+        c: Option<String>,
+        /// State-space input: D (default zeros).
+        #[arg(long, allow_hyphen_values = true)]
+        d: Option<String>,
+        /// State-space Tustin/Euler scaling of B and C: scaled-b (scipy, default), symmetric (MATLAB), scaled-c.
+        #[arg(long, default_value = "scaled-b")]
+        scaling: String,
         /// Sample time (s).
         #[arg(long, allow_hyphen_values = true)]
         ts: f64,
@@ -511,11 +526,34 @@ fn run(cmd: Cmd) -> Out {
         }),
         Cmd::C2d {
             expr,
+            a,
+            b,
+            c,
+            d,
+            scaling,
             ts,
             method,
             prewarp_rad_s,
             fractional,
-        } => c2d_cmd(&expr, ts, &method, prewarp_rad_s, &fractional),
+        } => match (expr, a) {
+            (Some(e), None) => c2d_cmd(&e, ts, &method, prewarp_rad_s, &fractional),
+            (None, Some(a)) => c2d_ss_cmd(
+                &a,
+                b.as_deref(),
+                c.as_deref(),
+                d.as_deref(),
+                ts,
+                &method,
+                prewarp_rad_s,
+                &scaling,
+            ),
+            (Some(_), Some(_)) => Err(usage(
+                "give either EXPR or --a/--b/--c/--d, not both".into(),
+            )),
+            (None, None) => Err(usage(
+                "give a model EXPR or a state-space model --a A --b B --c C [--d D]".into(),
+            )),
+        },
         Cmd::D2c {
             expr,
             ts,
@@ -1611,4 +1649,124 @@ fn export_cmd(a: ExportArgs) -> Out {
         ));
     }
     Ok((v, snippet.trim_end().to_string()))
+}
+
+/// A matrix written as in MATLAB: rows separated by ';', entries by spaces or commas, brackets optional.
+fn parse_matrix(text: &str, name: &str) -> Result<Vec<Vec<f64>>, Failure> {
+    let t = text.trim();
+    let inner = t.strip_prefix('[').unwrap_or(t);
+    let inner = inner.strip_suffix(']').unwrap_or(inner);
+    if inner.contains(['[', ']']) || t.starts_with('[') != t.ends_with(']') {
+        return Err(usage(format!(
+            "--{name}: unbalanced brackets in \"{text}\""
+        )));
+    }
+    let mut rows = Vec::new();
+    for (i, r) in inner.split(';').enumerate() {
+        let row: Vec<f64> = r
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|x| !x.is_empty())
+            .map(|x| {
+                x.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        usage(format!(
+                            "--{name}: row {}: \"{x}\" is not a finite number",
+                            i + 1
+                        ))
+                    })
+            })
+            .collect::<Result<_, _>>()?;
+        if row.is_empty() {
+            return Err(usage(format!("--{name}: row {} is empty", i + 1)));
+        }
+        rows.push(row);
+    }
+    let w = rows[0].len();
+    if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != w) {
+        return Err(usage(format!(
+            "--{name}: row {} has {} entries, row 1 has {w}",
+            i + 1,
+            r.len()
+        )));
+    }
+    Ok(rows)
+}
+
+fn to_mat(rows: &[Vec<f64>]) -> seigyo::linalg::Mat<f64> {
+    seigyo::linalg::Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
+}
+
+fn mat_json(m: &seigyo::linalg::Mat<f64>) -> Value {
+    json!(
+        (0..m.nrows())
+            .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>())
+            .collect::<Vec<_>>()
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn c2d_ss_cmd(
+    a: &str,
+    b: Option<&str>,
+    c: Option<&str>,
+    d: Option<&str>,
+    ts: f64,
+    method: &str,
+    prewarp: Option<f64>,
+    scaling: &str,
+) -> Out {
+    use seigyo::discrete::{BilinearScaling, Method, c2d_ss};
+    check_ts(ts)?;
+    let m = Method::parse(method, prewarp)?;
+    let sc = match scaling {
+        "scaled-b" => BilinearScaling::ScaledB,
+        "symmetric" => BilinearScaling::Symmetric,
+        "scaled-c" => BilinearScaling::ScaledC,
+        other => {
+            return Err(usage(format!(
+                "--scaling must be scaled-b, symmetric or scaled-c, got {other}"
+            )));
+        }
+    };
+    let am = to_mat(&parse_matrix(a, "a")?);
+    let bm = to_mat(&parse_matrix(
+        b.ok_or_else(|| usage("--b is required with --a".into()))?,
+        "b",
+    )?);
+    let cm = to_mat(&parse_matrix(
+        c.ok_or_else(|| usage("--c is required with --a".into()))?,
+        "c",
+    )?);
+    let dm = match d {
+        Some(d) => to_mat(&parse_matrix(d, "d")?),
+        None => seigyo::linalg::Mat::zeros(cm.nrows(), bm.ncols()),
+    };
+    let sys = seigyo::ss::StateSpace::new(am, bm, cm, dm)?;
+    let r = c2d_ss(&sys, ts, m, sc)?;
+    let v = json!({"a": mat_json(&r.a), "b": mat_json(&r.b), "c": mat_json(&r.c), "d": mat_json(&r.d),
+        "ts": ts, "method": method, "scaling": scaling});
+    let show = |name: &str, m: &seigyo::linalg::Mat<f64>| -> String {
+        let rows: Vec<String> = (0..m.nrows())
+            .map(|i| {
+                (0..m.ncols())
+                    .map(|j| fmt(m[(i, j)]))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            })
+            .collect();
+        format!("{name} = [{}]", rows.join("; "))
+    };
+    Ok((
+        v,
+        format!(
+            "{}\n{}\n{}\n{}\nTs = {} s, method {method}",
+            show("Ad", &r.a),
+            show("Bd", &r.b),
+            show("Cd", &r.c),
+            show("Dd", &r.d),
+            fmt(ts)
+        ),
+    ))
 }

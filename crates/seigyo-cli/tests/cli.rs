@@ -722,3 +722,86 @@ fn export_bad_input() {
         );
     }
 }
+
+#[test]
+fn c2d_state_space_input() {
+    // ZOH of x' = -x + u: Ad = e^-T, Bd = 1 - e^-T
+    let v = json(&["c2d", "--a", "-1", "--b", "1", "--c", "1", "--ts", "0.1"]);
+    let e = (-0.1f64).exp();
+    assert!((v["a"][0][0].as_f64().unwrap() - e).abs() < 1e-15);
+    assert!((v["b"][0][0].as_f64().unwrap() - (1.0 - e)).abs() < 1e-15);
+    assert_eq!(v["d"], serde_json::json!([[0.0]]));
+    // Tustin scalings differ in B and C but not in the product C B
+    let s1 = json(&[
+        "c2d",
+        "--a",
+        "[-1 0; 1 -2]",
+        "--b",
+        "[1; 0]",
+        "--c",
+        "[0 1]",
+        "--ts",
+        "0.1",
+        "--method",
+        "tustin",
+    ]);
+    let s2 = json(&[
+        "c2d",
+        "--a",
+        "[-1 0; 1 -2]",
+        "--b",
+        "[1; 0]",
+        "--c",
+        "[0 1]",
+        "--ts",
+        "0.1",
+        "--method",
+        "tustin",
+        "--scaling",
+        "symmetric",
+    ]);
+    let cb = |v: &serde_json::Value| -> f64 {
+        (0..2)
+            .map(|i| v["c"][0][i].as_f64().unwrap() * v["b"][i][0].as_f64().unwrap())
+            .sum()
+    };
+    assert!((cb(&s1) - cb(&s2)).abs() < 1e-15 && s1["b"] != s2["b"]);
+    for bad in [
+        vec![
+            "c2d",
+            "--a",
+            "[-1 0; 1]",
+            "--b",
+            "1",
+            "--c",
+            "1",
+            "--ts",
+            "0.1",
+        ],
+        vec!["c2d", "--a", "[-1", "--b", "1", "--c", "1", "--ts", "0.1"],
+        vec!["c2d", "--a", "-1", "--c", "1", "--ts", "0.1"],
+        vec![
+            "c2d", "--a", "-1", "--b", "[1; 2]", "--c", "1", "--ts", "0.1",
+        ],
+        vec!["c2d", "--a", "x", "--b", "1", "--c", "1", "--ts", "0.1"],
+        vec!["c2d", "1/(s+1)", "--a", "-1", "--ts", "0.1"],
+        vec!["c2d", "--ts", "0.1"],
+        vec![
+            "c2d",
+            "--a",
+            "-1",
+            "--b",
+            "1",
+            "--c",
+            "1",
+            "--ts",
+            "0.1",
+            "--scaling",
+            "odd",
+        ],
+    ] {
+        let (code, _, err) = seigyo(&bad);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+        assert!(!err.contains("panicked"));
+    }
+}

@@ -291,6 +291,55 @@ pub fn c2d_ss(
     }
 }
 
+/// `d2c` of a state-space model: zero-order hold by the matrix logarithm of `[[Phi, Gamma], [0, I]]`, and
+/// the generalized bilinear methods (forward, backward, Tustin, prewarp) by inverting their formulas (the
+/// default `ScaledB` scaling of [`c2d_ss`]).
+pub fn d2c_ss(sys: &StateSpace, ts: f64, method: Method) -> Result<StateSpace> {
+    if !(ts.is_finite() && ts > 0.0) {
+        return Err(Error::InvalidInput(format!(
+            "the sample time must be positive, got {ts}"
+        )));
+    }
+    let (a, b, c, d) = (&sys.a, &sys.b, &sys.c, &sys.d);
+    let (n, m) = (a.nrows(), b.ncols());
+    match method {
+        Method::Zoh => {
+            let big = Mat::from_fn(n + m, n + m, |i, j| {
+                if i < n && j < n {
+                    a[(i, j)]
+                } else if i < n {
+                    b[(i, j - n)]
+                } else if i == j {
+                    1.0
+                } else {
+                    0.0
+                }
+            });
+            let l = linalg::logm(big.as_ref())?;
+            let ac = Mat::from_fn(n, n, |i, j| l[(i, j)] / ts);
+            let bc = Mat::from_fn(n, m, |i, j| l[(i, n + j)] / ts);
+            StateSpace::new(ac, bc, c.clone(), d.clone())
+        }
+        meth => {
+            let (alpha, t) = meth.gbt(ts).ok_or_else(|| {
+                Error::Unsupported(format!("d2c by {meth:?} is not available for state space; use zoh, tustin, prewarp, forward or backward"))
+            })?;
+            // Ad = (I - aTA)^-1 (I + (1-a)TA)  =>  A = (Ad - I) / (T (I + a (Ad - I)))  written as
+            // A = (1/T) (I + a (Ad - I))^-1 (Ad - I); then (I - aTA)^-1 = I + a (Ad - I).
+            let adm = a - &eye(n);
+            let w = &eye(n) + &(&adm * alpha);
+            let wi = inv(&w)
+                .map_err(|_| Error::Unsupported("d2c: I + alpha (Ad - I) is singular".into()))?;
+            let ac = &(&wi * &adm) * (1.0 / t);
+            // Bd = W T B  =>  B = W^-1 Bd / T ;  Cd = C W  =>  C = Cd W^-1 ;  Dd = D + a C W T B = D + a C Bd
+            let bc = &(&wi * b) * (1.0 / t);
+            let cc = c * &wi;
+            let dc = d - &(&(&cc * b) * alpha);
+            StateSpace::new(ac, bc, cc, dc)
+        }
+    }
+}
+
 /// `sum_k p_k (a z + b)^k (c z + d)^(deg - k)`: a polynomial under the Möbius substitution.
 fn substitute(p: &Poly, deg: usize, m: [f64; 4]) -> Poly {
     let num = Poly::new([m[0], m[1]]);
@@ -610,6 +659,34 @@ mod tests {
                     (a - reference.eval(z)).norm() < 1e-10 * a.norm().max(1.0),
                     "{sc:?}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn state_space_round_trips() {
+        let g = parse("(s+3)/(s^3+2*s^2+3*s+4)").unwrap();
+        let ss = StateSpace::from_tf(&g).unwrap();
+        for m in [
+            Method::Zoh,
+            Method::Tustin,
+            Method::Prewarp(2.0),
+            Method::Forward,
+            Method::Backward,
+        ] {
+            let d = c2d_ss(&ss, 0.05, m, BilinearScaling::ScaledB).unwrap();
+            let back = d2c_ss(&d, 0.05, m).unwrap();
+            for (x, y) in [
+                (&back.a, &ss.a),
+                (&back.b, &ss.b),
+                (&back.c, &ss.c),
+                (&back.d, &ss.d),
+            ] {
+                for i in 0..x.nrows() {
+                    for j in 0..x.ncols() {
+                        assert!((x[(i, j)] - y[(i, j)]).abs() < 1e-9, "{m:?}");
+                    }
+                }
             }
         }
     }
