@@ -164,6 +164,14 @@ fn velocity_recovers_faster_from_saturation() {
         peak_aw < peak_pos - 0.05,
         "clamping {peak_aw} vs {peak_pos}"
     );
+    let mut cfg_bc = cfg;
+    cfg_bc.anti_windup = AntiWindup::BackCalculation(0.3);
+    let mut bc = PositionPid::new(cfg_bc);
+    let (peak_bc, _) = run(Box::new(move |r, y| bc.update(r, y, 0.0).0));
+    assert!(
+        peak_bc < peak_pos - 0.05,
+        "back-calculation {peak_bc} vs {peak_pos}"
+    );
 }
 
 /// Bumpless transfer and non-finite measurements.
