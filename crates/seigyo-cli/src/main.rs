@@ -181,7 +181,7 @@ enum Cmd {
         #[arg(long, default_value = "thiran")]
         fractional: String,
     },
-    /// Continuous model of a discrete one: d2c EXPR_IN_Z --ts T --method zoh|tustin|prewarp|forward|backward.
+    /// Continuous model of a discrete one: d2c EXPR_IN_Z --ts T --method (any c2d method).
     D2c {
         /// A discrete-time transfer function in z, e.g. "(0.1*z + 0.1)/(z - 0.8)".
         expr: String,

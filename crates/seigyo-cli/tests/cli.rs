@@ -548,7 +548,7 @@ fn c2d_and_d2c_commands() {
         vec!["c2d", "feedback(exp(-s)/(s+1))", "--ts", "0.1"],
         vec!["d2c", "1/(s+1)", "--ts", "0.1"],
         vec!["d2c", "1/(z+0.5)", "--ts", "0.1", "--method", "zoh"],
-        vec!["d2c", "1/(z-0.5)", "--ts", "0.1", "--method", "matched"],
+        vec!["d2c", "1/(z-0.5)", "--ts", "0.1", "--method", "nope"],
         vec!["d2c", "exp(-z)", "--ts", "0.1"],
     ] {
         let (code, _, err) = seigyo(&bad);

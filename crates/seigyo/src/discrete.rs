@@ -303,6 +303,24 @@ pub fn d2c_ss(sys: &StateSpace, ts: f64, method: Method) -> Result<StateSpace> {
     let (a, b, c, d) = (&sys.a, &sys.b, &sys.c, &sys.d);
     let (n, m) = (a.nrows(), b.ncols());
     match method {
+        Method::Foh | Method::Impulse => {
+            // A = log(Phi)/T; then B from the hold's linear map of B (blocks of expm with B = I).
+            let ac = &linalg::logm(a.as_ref())? * (1.0 / ts);
+            let (phi, f0, f1) = hold_blocks(&ac, &eye(n), ts)?;
+            let (bc, dc) = if method == Method::Foh {
+                // Bd = (F0 - F1 + Phi F1) B, Dd = D + C F1 B
+                let mmap = &(&f0 - &f1) + &(&phi * &f1);
+                let bc = &inv(&mmap)? * b;
+                let dc = d - &(&(c * &f1) * &bc);
+                (bc, dc)
+            } else {
+                // Bd = Phi B T, Dd = D + C B T
+                let bc = &(&inv(&phi)? * b) * (1.0 / ts);
+                let dc = d - &(&(c * &bc) * ts);
+                (bc, dc)
+            };
+            StateSpace::new(ac, bc, c.clone(), dc)
+        }
         Method::Zoh => {
             let big = Mat::from_fn(n + m, n + m, |i, j| {
                 if i < n && j < n {
@@ -526,6 +544,34 @@ fn matched(n: &Poly, d: &Poly, ts: f64, warnings: &mut Vec<String>) -> Result<(P
     Ok((nz.scale(k), pz))
 }
 
+/// `d2c` by matched pole–zero: `s = ln(z)/T` for poles and zeros, the DC gain matched (python-control's
+/// `c2d` convention run backwards; zeros at infinity stay there).
+fn d2c_matched(h: &DiscreteTf) -> Result<Tf> {
+    let map = |z: &C64| -> Result<C64> {
+        if z.norm() == 0.0 || (z.im == 0.0 && z.re < 0.0) {
+            return Err(Error::Unsupported(format!(
+                "d2c matched: the root {z} has no continuous counterpart (z <= 0)"
+            )));
+        }
+        Ok(z.ln() / h.ts)
+    };
+    let zs: Vec<C64> = h.zeros()?.iter().map(map).collect::<Result<_>>()?;
+    let ps: Vec<C64> = h.den.roots()?.iter().map(map).collect::<Result<_>>()?;
+    let n = Poly::from_roots(&zs, 1.0);
+    let d = Poly::from_roots(&ps, 1.0);
+    let k = match (h.dc_gain(), n.eval(0.0), d.eval(0.0)) {
+        (Some(g), n0, d0) if n0 != 0.0 && d0 != 0.0 => g * d0 / n0,
+        _ => {
+            let w = 0.1 * core::f64::consts::PI / h.ts;
+            let hz = h.eval_w(w);
+            let gc = n.eval_c(C64::new(0.0, w)) / d.eval_c(C64::new(0.0, w));
+            let sign = if (hz / gc).re < 0.0 { -1.0 } else { 1.0 };
+            sign * hz.norm() / gc.norm()
+        }
+    };
+    Tf::rational(n.scale(k), d)
+}
+
 /// `d2c` by zero-order hold: the matrix logarithm of `[[Phi, Gamma], [0, I]]` divided by `T` gives
 /// `[[A, B], [0, 0]]` (the inverse of the ZOH's matrix exponential). Poles at `z = 0` (whole-sample delays
 /// `z^-d`) become the delay `d T`; other poles on the closed negative real axis have no continuous
@@ -583,6 +629,13 @@ fn d2c_zoh(h: &DiscreteTf) -> Result<Tf> {
 pub fn d2c(h: &DiscreteTf, method: Method) -> Result<Tf> {
     if method == Method::Zoh {
         return d2c_zoh(h);
+    }
+    if method == Method::Foh || method == Method::Impulse {
+        let ss = StateSpace::from_polys(&h.num, &h.den)?;
+        return d2c_ss(&ss, h.ts, method)?.to_tf(0, 0);
+    }
+    if method == Method::Matched {
+        return d2c_matched(h);
     }
     let m = method.mobius(h.ts).ok_or_else(|| {
         Error::Unsupported(format!("d2c by {method:?} is not available (it is not invertible in closed form); use zoh, tustin, prewarp, forward or backward"))
@@ -669,6 +722,8 @@ mod tests {
         let ss = StateSpace::from_tf(&g).unwrap();
         for m in [
             Method::Zoh,
+            Method::Foh,
+            Method::Impulse,
             Method::Tustin,
             Method::Prewarp(2.0),
             Method::Forward,
@@ -687,6 +742,22 @@ mod tests {
                         assert!((x[(i, j)] - y[(i, j)]).abs() < 1e-9, "{m:?}");
                     }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn transfer_function_round_trips_foh_impulse_matched() {
+        let g = parse("(2*s+1)/(s^2+0.6*s+4)").unwrap();
+        for m in [Method::Foh, Method::Impulse, Method::Matched] {
+            let h = c2d(&g, 0.05, m, FractionalDelay::Thiran).unwrap().tf;
+            let back = d2c(&h, m).unwrap();
+            for w in [0.1, 1.0, 3.0] {
+                let (a, b) = (g.eval_jw(w), back.eval_jw(w));
+                assert!(
+                    (a - b).norm() < 1e-8 * a.norm().max(1.0),
+                    "{m:?} at {w}: {a} vs {b}"
+                );
             }
         }
     }
