@@ -955,43 +955,20 @@ pub struct DiscreteMargins {
 /// See [`DiscreteMargins`].
 pub fn discrete_margins(l: &DiscreteTf) -> Result<DiscreteMargins> {
     let w = l.grid(4000);
-    let h: Vec<C64> = w.iter().map(|&w| l.eval_w(w)).collect();
-    let ph = crate::freq::unwrap_phase(&h);
     let pi = core::f64::consts::PI;
-    let bis = |f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64| -> f64 {
-        let fa0 = f(a);
-        for _ in 0..100 {
-            let m = 0.5 * (a + b);
-            if (f(m) > 0.0) == (fa0 > 0.0) {
-                a = m
-            } else {
-                b = m
-            }
-        }
-        0.5 * (a + b)
-    };
-    let mut gains = Vec::new();
-    let mut phases = Vec::new();
-    for i in 1..w.len() {
-        let (ma, mb) = (h[i - 1].norm().ln(), h[i].norm().ln());
-        if (ma > 0.0) != (mb > 0.0) {
-            let wc = bis(&|x| l.eval_w(x).norm().ln(), w[i - 1], w[i]);
+    let (gw, pw) = crate::freq::crossings_on_grid(&|x| l.eval_w(x), &w);
+    let gains: Vec<(f64, f64)> = gw
+        .into_iter()
+        .map(|wc| {
             let mut pm = l.eval_w(wc).arg().to_degrees() + 180.0;
             pm -= 360.0 * ((pm + 180.0) / 360.0).floor();
-            gains.push((wc, pm));
-        }
-        let (ka, kb) = (
-            ((ph[i - 1] - pi) / (2.0 * pi)).floor(),
-            ((ph[i] - pi) / (2.0 * pi)).floor(),
-        );
-        if ka != kb {
-            let level = pi + 2.0 * pi * ka.max(kb);
-            let base = ph[i - 1];
-            let ha = h[i - 1];
-            let wp = bis(&|x| base + (l.eval_w(x) / ha).arg() - level, w[i - 1], w[i]);
-            phases.push((wp, 1.0 / l.eval_w(wp).norm()));
-        }
-    }
+            (wc, pm)
+        })
+        .collect();
+    let mut phases: Vec<(f64, f64)> = pw
+        .into_iter()
+        .map(|wp| (wp, 1.0 / l.eval_w(wp).norm()))
+        .collect();
     // At the Nyquist frequency the response is real: a crossing there if it is negative.
     let hn = l.eval_w(pi / l.ts);
     if hn.re < 0.0

@@ -1208,15 +1208,15 @@ fn isolate_levels(
     isolate_levels(fac, mid, b, depth + 1, out, level_index);
 }
 
-fn crossings_sampled(l: &Tf) -> Result<(Vec<f64>, Vec<f64>, f64)> {
-    let (lo, hi) = default_range(l);
-    let bound = hi / 10.0;
-    let w = grid_between(l, lo * 1e-2, bound);
-    let h = freqresp(l, &w);
+/// Gain and phase crossover frequencies of a response sampled on the grid `w` (increasing): sign changes
+/// of `ln|h|` and passages of the unwrapped phase through `pi (mod 2 pi)`, each refined by
+/// [`bisect`] on `eval`. Used by the sampled margin path of continuous loops and by discrete loops.
+pub(crate) fn crossings_on_grid(eval: &dyn Fn(f64) -> C64, w: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let h: Vec<C64> = w.iter().map(|&x| eval(x)).collect();
     let ph = unwrap_phase(&h);
     let mut gw = Vec::new();
     let mut pw = Vec::new();
-    let mag1 = |w: f64| l.eval_jw(w).norm().ln();
+    let mag1 = |x: f64| eval(x).norm().ln();
     for i in 1..w.len() {
         let (a, b) = (w[i - 1], w[i]);
         let (ma, mb) = (h[i - 1].norm().ln(), h[i].norm().ln());
@@ -1229,10 +1229,18 @@ fn crossings_sampled(l: &Tf) -> Result<(Vec<f64>, Vec<f64>, f64)> {
             let level = PI + 2.0 * PI * ka.max(kb);
             let base = ph[i - 1];
             let ha = h[i - 1];
-            let f = |w: f64| base + (l.eval_jw(w) / ha).arg() - level;
+            let f = |x: f64| base + (eval(x) / ha).arg() - level;
             pw.push(bisect(&f, a, b));
         }
     }
+    (gw, pw)
+}
+
+fn crossings_sampled(l: &Tf) -> Result<(Vec<f64>, Vec<f64>, f64)> {
+    let (lo, hi) = default_range(l);
+    let bound = hi / 10.0;
+    let w = grid_between(l, lo * 1e-2, bound);
+    let (gw, mut pw) = crossings_on_grid(&|x| l.eval_jw(x), &w);
     if let Some(k0) = l.dc_gain() {
         if k0 < 0.0 {
             pw.insert(0, 0.0);

@@ -168,57 +168,20 @@ pub fn solve_complex(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Mat<C64> {
 
 /// Matrix exponential `e^A` by scaling and squaring with the [7/7] Padé approximant (Higham, SIAM J. Matrix
 /// Anal. Appl. 26, 2005: for `||A/2^s||_1 <= 0.95` the [7/7] approximant is accurate to double precision).
-/// Hand-written because faer 0.24 has no matrix exponential.
+/// Hand-written because faer 0.24 has no matrix exponential; the arithmetic is [`expm_small`]'s.
 pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    use faer::linalg::solvers::Solve;
     let n = a.nrows();
     if a.ncols() != n {
         return Err(Error::InvalidInput("expm needs a square matrix".into()));
     }
-    let norm1 = (0..n)
-        .map(|j| (0..n).map(|i| a[(i, j)].abs()).sum::<f64>())
-        .fold(0.0, f64::max);
-    if !norm1.is_finite() {
-        return Err(Error::InvalidInput("expm: non-finite matrix".into()));
-    }
-    const THETA7: f64 = 0.95;
-    let s = if norm1 > THETA7 {
-        (norm1 / THETA7).log2().ceil() as i32
-    } else {
-        0
-    };
-    if s > 1000 {
-        return Err(Error::Numerical(
-            "expm: the matrix norm is too large".into(),
-        ));
-    }
-    let scale = 0.5f64.powi(s);
-    let x = Mat::from_fn(n, n, |i, j| a[(i, j)] * scale);
-    let b = [
-        17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0,
-    ];
-    let eye = Mat::<f64>::identity(n, n);
-    let x2 = &x * &x;
-    let x4 = &x2 * &x2;
-    let x6 = &x4 * &x2;
-    let inner = &x6 * b[7] + &x4 * b[5] + &x2 * b[3] + &eye * b[1];
-    let u = &x * &inner;
-    let v = &x6 * b[6] + &x4 * b[4] + &x2 * b[2] + &eye * b[0];
-    let p = &v + &u;
-    let q = &v - &u;
-    let mut r = q.partial_piv_lu().solve(&p);
-    for _ in 0..s {
-        r = &r * &r;
-    }
-    if r.col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
-        return Err(Error::Numerical("expm overflowed".into()));
-    }
-    Ok(r)
+    let flat: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
+    let e = expm_small(&flat, n)?;
+    Ok(Mat::from_fn(n, n, |i, j| e[i * n + j]))
 }
 
-/// `e^A` for a small dense matrix given row-major (`n × n`), by the same [7/7] Padé scaling and squaring as
-/// [`expm`], with plain loops: for the 5–20-dimensional augmented matrices of the time-response stepping,
-/// faer's general kernels cost several times more than the arithmetic.
+/// `e^A` for a dense matrix given row-major (`n × n`): [7/7] Padé scaling and squaring with plain loops (for
+/// the 5–20-dimensional augmented matrices of time stepping and discretization, faer's general kernels cost
+/// several times more than the arithmetic).
 pub fn expm_small(a: &[f64], n: usize) -> Result<Vec<f64>> {
     if a.len() != n * n {
         return Err(Error::InvalidInput("expm_small: dimension mismatch".into()));
@@ -678,19 +641,48 @@ mod tests {
         assert!((e[(0, 1)] - l.exp()).abs() < 1e-15 && (e[(0, 0)] - l.exp()).abs() < 1e-15);
     }
 
+    /// `e^A` against its Taylor series summed in extended steps (an independent, slow method) for a
+    /// matrix of moderate norm, and the semigroup identity `e^A e^A = e^{2A}`.
     #[test]
-    fn expm_small_matches_expm() {
+    fn expm_against_taylor_series() {
         let n = 6;
         let a: Vec<f64> = (0..n * n)
-            .map(|k| ((k * 7919 % 23) as f64 - 11.0) / 3.0)
+            .map(|k| ((k * 7919 % 23) as f64 - 11.0) / 8.0)
             .collect();
-        let m = Mat::from_fn(n, n, |i, j| a[i * n + j]);
-        let e1 = expm(m.as_ref()).unwrap();
-        let e2 = expm_small(&a, n).unwrap();
-        for i in 0..n {
-            for j in 0..n {
-                assert!((e1[(i, j)] - e2[i * n + j]).abs() <= 1e-12 * e1[(i, j)].abs().max(1.0));
+        let e = expm_small(&a, n).unwrap();
+        // Taylor series of e^{A/16} (converges fast), then squared four times.
+        let mut term: Vec<f64> = (0..n * n)
+            .map(|k| if k / n == k % n { 1.0 } else { 0.0 })
+            .collect();
+        let mut sum = term.clone();
+        let x: Vec<f64> = a.iter().map(|v| v / 16.0).collect();
+        let mm = |p: &[f64], q: &[f64]| -> Vec<f64> {
+            (0..n * n)
+                .map(|k| (0..n).map(|l| p[(k / n) * n + l] * q[l * n + k % n]).sum())
+                .collect()
+        };
+        for j in 1..40 {
+            term = mm(&term, &x).iter().map(|v| v / j as f64).collect();
+            for k in 0..n * n {
+                sum[k] += term[k];
             }
+        }
+        for _ in 0..4 {
+            sum = mm(&sum, &sum);
+        }
+        for k in 0..n * n {
+            assert!(
+                (e[k] - sum[k]).abs() <= 1e-12 * sum[k].abs().max(1.0),
+                "{k}: {} vs {}",
+                e[k],
+                sum[k]
+            );
+        }
+        let a2: Vec<f64> = a.iter().map(|v| 2.0 * v).collect();
+        let e2 = expm_small(&a2, n).unwrap();
+        let ee = mm(&e, &e);
+        for k in 0..n * n {
+            assert!((e2[k] - ee[k]).abs() <= 1e-11 * e2[k].abs().max(1.0));
         }
     }
 
