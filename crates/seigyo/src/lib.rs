@@ -16,6 +16,7 @@
 //! | [`freq`] | frequency response, Bode/Nyquist data, margins, sensitivity, Nyquist stability |
 //! | [`time`] | time responses with exact delays, step metrics, loops with their control signal |
 //! | [`stability`] | rightmost characteristic roots of delay equations, neutral radius, Lambert W |
+//! | [`pid`] | PID forms and conversions, structures and their loops, classical tuning rules |
 //! | [`discrete`] | c2d / d2c: holds, impulse invariance, Euler, Tustin, prewarp, matched; delays |
 //!
 //! Later issues add PID design, CDM, robust design and identification as sibling modules on the same
@@ -34,6 +35,7 @@ pub mod error;
 pub mod expr;
 pub mod freq;
 pub mod linalg;
+pub mod pid;
 pub mod poly;
 pub mod routh;
 pub mod serde_util;

@@ -1,0 +1,581 @@
+//! PID controllers: forms and their conversions, structures (PID, PI-D, I-PD, 2-DOF), the loops they make
+//! with a plant, and classical tuning rules (seed 001 §3.1, §4.1–4.2).
+//!
+//! The canonical form is parallel with a first-order derivative filter,
+//! `C(s) = kp + ki/s + kd s/(tf s + 1)` (`tf = 0`: the ideal derivative). The digital algorithms that run on
+//! the target are in the `seigyo-runtime` crate.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::poly::Poly;
+use crate::tf::Tf;
+
+/// A PID in parallel form with a derivative filter: `kp + ki/s + kd s/(tf s + 1)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Pid {
+    /// Proportional gain.
+    pub kp: f64,
+    /// Integral gain (1/s).
+    pub ki: f64,
+    /// Derivative gain (s).
+    pub kd: f64,
+    /// Derivative filter time constant (s); 0 for the ideal derivative.
+    pub tf: f64,
+}
+
+/// Standard (ISA, non-interacting) form `K (1 + 1/(Ti s) + Td s/((Td/N) s + 1))`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StandardForm {
+    /// Gain `K`.
+    pub k: f64,
+    /// Integral time `Ti` (s); `None` without integral action.
+    pub ti: Option<f64>,
+    /// Derivative time `Td` (s).
+    pub td: f64,
+    /// Filter divisor `N`; `None` for the ideal derivative.
+    pub n: Option<f64>,
+}
+
+/// Series (interacting) form `K' (1 + 1/(Ti' s)) (1 + Td' s)` (ideal derivative).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SeriesForm {
+    /// Gain `K'`.
+    pub k: f64,
+    /// Integral time `Ti'` (s).
+    pub ti: f64,
+    /// Derivative time `Td'` (s).
+    pub td: f64,
+}
+
+/// Where the reference enters (seed 001 §4.1, §4.6).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Structure {
+    /// All three actions on the error `r - y`.
+    Pid,
+    /// Derivative on the output only (seed 001 eq. 47).
+    PiD,
+    /// Proportional and derivative on the output, integral on the error (seed 001 eq. 48).
+    IPd,
+    /// Set-point weights: `kp (b r - y) + ki/s (r - y) + D(s) (c r - y)`.
+    TwoDof {
+        /// Weight of `r` in P.
+        b: f64,
+        /// Weight of `r` in D.
+        c: f64,
+    },
+}
+
+impl Structure {
+    /// The set-point weights `(b, c)` of the structure.
+    pub fn weights(self) -> (f64, f64) {
+        match self {
+            Structure::Pid => (1.0, 1.0),
+            Structure::PiD => (1.0, 0.0),
+            Structure::IPd => (0.0, 0.0),
+            Structure::TwoDof { b, c } => (b, c),
+        }
+    }
+}
+
+fn check(x: f64, what: &str) -> Result<f64> {
+    if !x.is_finite() {
+        return Err(Error::InvalidInput(format!(
+            "{what} must be finite, got {x}"
+        )));
+    }
+    Ok(x)
+}
+
+impl Pid {
+    /// A PID from its parallel gains (all finite, `tf >= 0`).
+    pub fn new(kp: f64, ki: f64, kd: f64, tf: f64) -> Result<Pid> {
+        check(kp, "kp")?;
+        check(ki, "ki")?;
+        check(kd, "kd")?;
+        if !(tf.is_finite() && tf >= 0.0) {
+            return Err(Error::InvalidInput(format!(
+                "the derivative filter constant tf must be >= 0, got {tf}"
+            )));
+        }
+        Ok(Pid { kp, ki, kd, tf })
+    }
+
+    /// From the standard form: `kp = K`, `ki = K/Ti`, `kd = K Td`, `tf = Td/N`.
+    pub fn from_standard(f: StandardForm) -> Result<Pid> {
+        let ki = match f.ti {
+            Some(ti) if ti > 0.0 && ti.is_finite() => f.k / ti,
+            Some(ti) if ti.is_infinite() => 0.0,
+            Some(ti) => {
+                return Err(Error::InvalidInput(format!(
+                    "the integral time Ti must be positive, got {ti}"
+                )));
+            }
+            None => 0.0,
+        };
+        if f.td < 0.0 {
+            return Err(Error::InvalidInput(format!(
+                "the derivative time Td must be >= 0, got {}",
+                f.td
+            )));
+        }
+        let tf = match f.n {
+            Some(n) if n > 0.0 => f.td / n,
+            Some(n) => {
+                return Err(Error::InvalidInput(format!(
+                    "the filter divisor N must be positive, got {n}"
+                )));
+            }
+            None => 0.0,
+        };
+        Pid::new(f.k, ki, f.k * f.td, tf)
+    }
+
+    /// The standard form (`None` for `Ti` without integral action, for `N` with the ideal derivative).
+    pub fn standard(&self) -> StandardForm {
+        StandardForm {
+            k: self.kp,
+            ti: (self.ki != 0.0).then(|| self.kp / self.ki),
+            td: if self.kp != 0.0 {
+                self.kd / self.kp
+            } else {
+                f64::NAN
+            },
+            n: (self.tf > 0.0 && self.kd != 0.0).then(|| self.kd / self.kp / self.tf),
+        }
+    }
+
+    /// From the series form: `kp = K'(1 + Td'/Ti')`, `ki = K'/Ti'`, `kd = K' Td'`.
+    pub fn from_series(f: SeriesForm) -> Result<Pid> {
+        if !(f.ti > 0.0) || f.td < 0.0 {
+            return Err(Error::InvalidInput(
+                "the series form needs Ti' > 0 and Td' >= 0".into(),
+            ));
+        }
+        Pid::new(f.k * (1.0 + f.td / f.ti), f.k / f.ti, f.k * f.td, 0.0)
+    }
+
+    /// The series form, which exists when `Ti >= 4 Td` (real zeros): `K' = K (1 + sqrt(1 - 4 Td/Ti))/2`,
+    /// `Ti' = Ti (1 + sqrt(1 - 4 Td/Ti))/2`, `Td' = Ti (1 - sqrt(1 - 4 Td/Ti))/2` (Åström & Hägglund 2006,
+    /// §3.4). `None` otherwise (complex zeros) or with a filter.
+    pub fn series(&self) -> Option<SeriesForm> {
+        if self.ki == 0.0 || self.tf != 0.0 {
+            return None;
+        }
+        let st = self.standard();
+        let (k, ti, td) = (st.k, st.ti?, st.td);
+        let disc = 1.0 - 4.0 * td / ti;
+        if disc < 0.0 {
+            return None;
+        }
+        let r = disc.sqrt();
+        Some(SeriesForm {
+            k: k * (1.0 + r) / 2.0,
+            ti: ti * (1.0 + r) / 2.0,
+            td: ti * (1.0 - r) / 2.0,
+        })
+    }
+
+    /// The derivative operator `s/(tf s + 1)` (ideal `s` when `tf = 0`).
+    fn derivative(&self) -> Result<Tf> {
+        Tf::rational(Poly::s(), Poly::new([self.tf, 1.0]))
+    }
+
+    /// The controller seen from the measurement: `kp + ki/s + kd s/(tf s + 1)`.
+    pub fn tf(&self) -> Result<Tf> {
+        self.weighted(1.0, 1.0)
+    }
+
+    /// `b kp + ki/s + c kd s/(tf s + 1)`: the reference path of a 2-DOF PID.
+    pub fn weighted(&self, b: f64, c: f64) -> Result<Tf> {
+        let pd = Tf::gain(b * self.kp)?.add(&self.derivative()?.mul(&Tf::gain(c * self.kd)?)?)?;
+        if self.ki == 0.0 {
+            // no integral action: no pole at s = 0 in the controller
+            return Ok(pd);
+        }
+        pd.add(&Tf::rational(Poly::constant(self.ki), Poly::s())?)
+    }
+}
+
+/// The loops a PID of a given structure makes with a plant `G` under `u = C_r r - C_y y`.
+#[derive(Clone, Debug)]
+pub struct PidLoops {
+    /// Loop transfer `L = C_y G` (for margins).
+    pub open_loop: Tf,
+    /// Reference to output `G C_r / (1 + G C_y)`.
+    pub reference: Tf,
+    /// Input disturbance to output `G / (1 + G C_y)`.
+    pub disturbance: Tf,
+    /// Reference to control signal `C_r / (1 + G C_y)`.
+    pub control: Tf,
+}
+
+/// The loops of `pid` with structure `s` around the plant `g`.
+pub fn loops(g: &Tf, pid: &Pid, s: Structure) -> Result<PidLoops> {
+    let (b, c) = s.weights();
+    let cy = pid.tf()?;
+    let cr = pid.weighted(b, c)?;
+    let open_loop = cy.mul(g)?;
+    let reference = g.mul(&cr)?.div(&Tf::gain(1.0)?.add(&open_loop)?)?;
+    let disturbance = g.feedback(&cy)?;
+    let control = cr.div(&Tf::gain(1.0)?.add(&open_loop)?)?;
+    Ok(PidLoops {
+        open_loop,
+        reference,
+        disturbance,
+        control,
+    })
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Tuning rules
+// ---------------------------------------------------------------------------------------------------------
+
+/// Controller forms the rules produce.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Form {
+    /// P.
+    P,
+    /// PI.
+    Pi,
+    /// PD.
+    Pd,
+    /// PID.
+    Pid,
+}
+
+impl Form {
+    /// Parses `p|pi|pd|pid`.
+    pub fn parse(s: &str) -> Result<Form> {
+        Ok(match s {
+            "p" => Form::P,
+            "pi" => Form::Pi,
+            "pd" => Form::Pd,
+            "pid" => Form::Pid,
+            other => {
+                return Err(Error::InvalidInput(format!(
+                    "unknown controller form '{other}' (p, pi, pd, pid)"
+                )));
+            }
+        })
+    }
+}
+
+/// A tuning result.
+#[derive(Clone, Debug, Serialize)]
+pub struct Tuning {
+    /// The controller.
+    pub pid: Pid,
+    /// Its standard form.
+    pub standard: StandardForm,
+    /// The rule and its source.
+    pub method: String,
+    /// Ultimate gain (Ziegler–Nichols ultimate-sensitivity rule).
+    pub ultimate_gain: Option<f64>,
+    /// Ultimate period (s).
+    pub ultimate_period_s: Option<f64>,
+    /// Notes.
+    pub warnings: Vec<String>,
+}
+
+fn tuning(
+    k: f64,
+    ti: Option<f64>,
+    td: f64,
+    method: String,
+    warnings: Vec<String>,
+) -> Result<Tuning> {
+    let pid = Pid::from_standard(StandardForm { k, ti, td, n: None })?;
+    Ok(Tuning {
+        standard: pid.standard(),
+        pid,
+        method,
+        ultimate_gain: None,
+        ultimate_period_s: None,
+        warnings,
+    })
+}
+
+/// The ultimate point of a stable plant under P control: the smallest gain `Ku > 0` at which the closed
+/// loop reaches the stability limit, and the period `Tu = 2 pi / w` of the oscillation there, from the
+/// exact phase crossovers of `G(jw)` (delays exact).
+pub fn ultimate_point(g: &Tf) -> Result<(f64, f64)> {
+    let m = crate::freq::margins(g)?;
+    let roots = crate::stability::characteristic_roots(g.den(), 3)?;
+    if !roots.stable {
+        return Err(Error::Unsupported(format!(
+            "the ultimate-sensitivity rule needs a stable plant; {g} has characteristic roots in the right half-plane or on the axis"
+        )));
+    }
+    let best = m
+        .crossings
+        .phase
+        .iter()
+        .filter(|p| p.w_rad_s > 0.0 && p.gain_margin.is_finite())
+        .min_by(|a, b| a.gain_margin.total_cmp(&b.gain_margin))
+        .ok_or_else(|| {
+            Error::Unsupported(format!(
+                "{g} has no phase crossover: P control never reaches a stability limit"
+            ))
+        })?;
+    Ok((best.gain_margin, 2.0 * core::f64::consts::PI / best.w_rad_s))
+}
+
+/// Ziegler–Nichols ultimate sensitivity (Ziegler & Nichols, Trans. ASME 64, 1942; seed 001 §3.1 table):
+/// P `0.5 Ku`; PI `0.45 Ku`, `Ti = Tu/1.2`; PID `0.6 Ku`, `Ti = 0.5 Tu`, `Td = 0.125 Tu`.
+/// (The seed prints `Ti = 0.833 Tc` for PI: `1/1.2` rounded.)
+pub fn zn_ultimate(g: &Tf, form: Form) -> Result<Tuning> {
+    let (ku, tu) = ultimate_point(g)?;
+    let mut t = match form {
+        Form::P => tuning(
+            0.5 * ku,
+            None,
+            0.0,
+            "Ziegler-Nichols ultimate sensitivity (1942), P".into(),
+            vec![],
+        )?,
+        Form::Pi => tuning(
+            0.45 * ku,
+            Some(tu / 1.2),
+            0.0,
+            "Ziegler-Nichols ultimate sensitivity (1942), PI".into(),
+            vec![],
+        )?,
+        Form::Pid => tuning(
+            0.6 * ku,
+            Some(0.5 * tu),
+            0.125 * tu,
+            "Ziegler-Nichols ultimate sensitivity (1942), PID".into(),
+            vec![],
+        )?,
+        Form::Pd => {
+            return Err(Error::Unsupported(
+                "the Ziegler-Nichols ultimate rule has no PD setting".into(),
+            ));
+        }
+    };
+    t.ultimate_gain = Some(ku);
+    t.ultimate_period_s = Some(tu);
+    Ok(t)
+}
+
+/// `(R, L)` of a plant that is exactly an integrator with delay `R/s e^{-Ls}`, or `(K/T, L)` of a first order
+/// plus delay `K e^{-Ls}/(T s + 1)` (the steepest slope of its step response, as the step-response rule
+/// reads it).
+fn step_model(g: &Tf) -> Result<(f64, f64, &'static str)> {
+    let (n, d, l) = g.as_rational_delay().ok_or_else(|| {
+        Error::Unsupported(
+            "the step-response rule needs a plant rational apart from one delay".into(),
+        )
+    })?;
+    if n.degree() != 0 || n.is_zero() {
+        return Err(Error::Unsupported(format!(
+            "the step-response rule reads an integrator or first-order lag plus delay; {g} is neither (fit a model first)"
+        )));
+    }
+    let k = n.leading();
+    match (d.degree(), d.coeffs()) {
+        (1, [a, 0.0]) => Ok((k / a, l, "integrator plus delay")),
+        (1, [t, c]) if *c != 0.0 && t / c > 0.0 => {
+            let kk = k / c;
+            Ok((
+                kk / (t / c),
+                l,
+                "first order plus delay (steepest slope K/T)",
+            ))
+        }
+        _ => Err(Error::Unsupported(format!(
+            "the step-response rule reads an integrator or a stable first-order lag plus delay; {g} is neither (fit a model first)"
+        ))),
+    }
+}
+
+/// Ziegler–Nichols step response for `R/s e^{-Ls}` (seed 001 §3.1 table): P `1/(RL)`; PI `0.9/(RL)`,
+/// `Ti = L/0.3`; PID `1.2/(RL)`, `Ti = 2L`, `Td = 0.5L`.
+pub fn zn_step(g: &Tf, form: Form) -> Result<Tuning> {
+    let (r, l, kind) = step_model(g)?;
+    if !(l > 0.0) {
+        return Err(Error::Unsupported(
+            "the step-response rule needs a dead time L > 0".into(),
+        ));
+    }
+    let rl = r * l;
+    let m = format!("Ziegler-Nichols step response (1942), {kind}");
+    match form {
+        Form::P => tuning(1.0 / rl, None, 0.0, m, vec![]),
+        Form::Pi => tuning(0.9 / rl, Some(l / 0.3), 0.0, m, vec![]),
+        Form::Pid => tuning(1.2 / rl, Some(2.0 * l), 0.5 * l, m, vec![]),
+        Form::Pd => Err(Error::Unsupported(
+            "the Ziegler-Nichols step rule has no PD setting".into(),
+        )),
+    }
+}
+
+/// SIMC for a first order plus delay `K e^{-Ls}/(T s + 1)` (Skogestad, J. Process Control 13, 2003):
+/// PI `Kc = T/(K (tau_c + L))`, `Ti = min(T, 4 (tau_c + L))`, with `tau_c = L` by default.
+pub fn simc(g: &Tf, tau_c: Option<f64>) -> Result<Tuning> {
+    let (n, d, l) = g
+        .as_rational_delay()
+        .ok_or_else(|| Error::Unsupported("SIMC needs a first order plus delay plant".into()))?;
+    let (k, t) = match (n.degree(), d.coeffs()) {
+        (0, [t, c]) if *c != 0.0 && t / c > 0.0 && !n.is_zero() => (n.leading() / c, t / c),
+        _ => {
+            return Err(Error::Unsupported(format!(
+                "SIMC (as implemented) needs a stable first order plus delay plant; {g} is not"
+            )));
+        }
+    };
+    let tc = tau_c.unwrap_or(l);
+    if !(tc > 0.0) {
+        return Err(Error::InvalidInput(
+            "the closed-loop time constant tau_c must be positive".into(),
+        ));
+    }
+    let kc = t / (k * (tc + l));
+    let ti = t.min(4.0 * (tc + l));
+    tuning(
+        kc,
+        Some(ti),
+        0.0,
+        format!("SIMC (Skogestad 2003), PI, tau_c = {tc}"),
+        vec![],
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::parse;
+    use crate::linalg::C64;
+
+    #[test]
+    fn form_conversions_round_trip() {
+        let p = Pid::from_standard(StandardForm {
+            k: 2.0,
+            ti: Some(1.5),
+            td: 0.2,
+            n: Some(10.0),
+        })
+        .unwrap();
+        assert_eq!((p.kp, p.ki, p.kd), (2.0, 2.0 / 1.5, 0.4));
+        assert!((p.tf - 0.02).abs() < 1e-15);
+        let st = p.standard();
+        assert!(
+            (st.ti.unwrap() - 1.5).abs() < 1e-14
+                && (st.td - 0.2).abs() < 1e-15
+                && (st.n.unwrap() - 10.0).abs() < 1e-12
+        );
+        // series <-> parallel (ideal derivative), Ti >= 4 Td
+        let ideal = Pid::from_standard(StandardForm {
+            k: 2.0,
+            ti: Some(1.5),
+            td: 0.2,
+            n: None,
+        })
+        .unwrap();
+        let s = ideal.series().unwrap();
+        let back = Pid::from_series(s).unwrap();
+        assert!(
+            (back.kp - ideal.kp).abs() < 1e-12
+                && (back.ki - ideal.ki).abs() < 1e-12
+                && (back.kd - ideal.kd).abs() < 1e-12
+        );
+        // the two forms are the same transfer function
+        let a = ideal.tf().unwrap();
+        let z = C64::new(0.3, 1.7);
+        let series_value = s.k * (1.0 + 1.0 / (s.ti * z)) * (1.0 + s.td * z);
+        assert!((a.eval(z) - series_value).norm() < 1e-12);
+        // complex zeros: no series form
+        assert!(
+            Pid::from_standard(StandardForm {
+                k: 1.0,
+                ti: Some(1.0),
+                td: 0.5,
+                n: None
+            })
+            .unwrap()
+            .series()
+            .is_none()
+        );
+    }
+
+    /// Seed 001 §4.1: I-PD equals PID with the reference filtered by `1/(Ti Td s^2 + Ti s + 1)` (ideal
+    /// derivative): `C_r/C_y = (K/(Ti s)) / (K (1 + 1/(Ti s) + Td s)) = 1/(Ti Td s^2 + Ti s + 1)`.
+    #[test]
+    fn i_pd_equals_filtered_pid() {
+        let g = parse("exp(-0.1*s)/(0.1*s+1)").unwrap();
+        let (k, ti, td) = (0.8, 1.0, 0.1);
+        let pid = Pid::from_standard(StandardForm {
+            k,
+            ti: Some(ti),
+            td,
+            n: None,
+        })
+        .unwrap();
+        let ipd = loops(&g, &pid, Structure::IPd).unwrap().reference;
+        let full = loops(&g, &pid, Structure::Pid).unwrap().reference;
+        let filt = Tf::rational(Poly::constant(1.0), Poly::new([ti * td, ti, 1.0])).unwrap();
+        let want = full.mul(&filt).unwrap();
+        for w in [0.05, 0.7, 3.0, 20.0, 90.0] {
+            let (a, b) = (ipd.eval_jw(w), want.eval_jw(w));
+            assert!(
+                (a - b).norm() < 1e-12 * b.norm().max(1e-6),
+                "{w}: {a} vs {b}"
+            );
+        }
+        // the disturbance loop is the same for every structure
+        let d1 = loops(&g, &pid, Structure::IPd).unwrap().disturbance;
+        let d2 = loops(&g, &pid, Structure::PiD).unwrap().disturbance;
+        assert!((d1.eval_jw(2.0) - d2.eval_jw(2.0)).norm() < 1e-14);
+    }
+
+    /// Seed 001's plant `exp(-0.1 s)/(0.1 s + 1)`: the ultimate point from seed 002 eq. (16) in scaled time
+    /// (`a = 1`): `y1` the root of `tan y = -y` in `(pi/2, pi)`, `Ku = sqrt(1 + y1^2)`, `wu = y1/0.1`.
+    #[test]
+    fn zn_ultimate_for_seed_001_plant() {
+        let g = parse("exp(-0.1*s)/(0.1*s+1)").unwrap();
+        let (mut a, mut b) = (core::f64::consts::FRAC_PI_2, core::f64::consts::PI);
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if (m.sin() + m * m.cos()) > 0.0 {
+                a = m
+            } else {
+                b = m
+            }
+        }
+        let y1 = 0.5 * (a + b);
+        let ku = (1.0 + y1 * y1).sqrt();
+        let tu = 2.0 * core::f64::consts::PI / (y1 / 0.1);
+        let t = zn_ultimate(&g, Form::Pid).unwrap();
+        assert!(
+            (t.ultimate_gain.unwrap() - ku).abs() < 1e-10
+                && (t.ultimate_period_s.unwrap() - tu).abs() < 1e-12
+        );
+        assert!((t.standard.k - 0.6 * ku).abs() < 1e-10);
+        assert!(
+            (t.standard.ti.unwrap() - 0.5 * tu).abs() < 1e-12
+                && (t.standard.td - 0.125 * tu).abs() < 1e-12
+        );
+        // refusals: an unstable plant, a plant with no phase crossover
+        assert!(zn_ultimate(&parse("1/(s-1)").unwrap(), Form::Pid).is_err());
+        assert!(zn_ultimate(&parse("1/(s+1)").unwrap(), Form::Pid).is_err());
+    }
+
+    #[test]
+    fn zn_step_and_simc() {
+        let t = zn_step(&parse("2*exp(-0.5*s)/s").unwrap(), Form::Pid).unwrap();
+        assert!(
+            (t.standard.k - 1.2).abs() < 1e-12
+                && (t.standard.ti.unwrap() - 1.0).abs() < 1e-12
+                && (t.standard.td - 0.25).abs() < 1e-12
+        );
+        assert!(zn_step(&parse("1/(s^2+s+1)").unwrap(), Form::Pi).is_err());
+        assert!(zn_step(&parse("1/s").unwrap(), Form::Pi).is_err());
+        let s = simc(&parse("2*exp(-0.5*s)/(3*s+1)").unwrap(), None).unwrap();
+        // Kc = 3 / (2 * 1.0) = 1.5, Ti = min(3, 4) = 3
+        assert!((s.standard.k - 1.5).abs() < 1e-12 && (s.standard.ti.unwrap() - 3.0).abs() < 1e-12);
+        assert!(simc(&parse("1/(s-1)").unwrap(), None).is_err());
+    }
+}
