@@ -229,6 +229,59 @@ enum Cmd {
         #[arg(short = 'o', long)]
         out: Option<std::path::PathBuf>,
     },
+    /// Analyse a given PID around a plant: margins, reference and disturbance steps, roots, every form.
+    Pid {
+        /// The plant.
+        #[arg(long)]
+        plant: String,
+        /// Proportional gain (parallel form), or K of the standard form with --ti/--td.
+        #[arg(long, allow_hyphen_values = true)]
+        kp: f64,
+        /// Integral gain (parallel form).
+        #[arg(long, allow_hyphen_values = true)]
+        ki: Option<f64>,
+        /// Derivative gain (parallel form).
+        #[arg(long, allow_hyphen_values = true)]
+        kd: Option<f64>,
+        /// Derivative filter time constant (parallel form).
+        #[arg(long, allow_hyphen_values = true)]
+        tf: Option<f64>,
+        /// Integral time (standard form).
+        #[arg(long, allow_hyphen_values = true)]
+        ti: Option<f64>,
+        /// Derivative time (standard form).
+        #[arg(long, allow_hyphen_values = true)]
+        td: Option<f64>,
+        /// Derivative filter divisor N (standard form).
+        #[arg(long, allow_hyphen_values = true)]
+        n: Option<f64>,
+        /// pid, pi-d, i-pd or 2dof (with --b, --c).
+        #[arg(long, default_value = "pid")]
+        structure: String,
+        /// Set-point weight on P (2dof).
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+        b: f64,
+        /// Set-point weight on D (2dof).
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+        c: f64,
+        /// Settling band of the step metrics.
+        #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+        settling_band: f64,
+    },
+    /// Tune a PID by a rule: zn-ultimate, zn-step, simc.
+    Tune {
+        /// zn-ultimate, zn-step or simc.
+        rule: String,
+        /// The plant.
+        #[arg(long)]
+        plant: String,
+        /// p, pi, pd or pid.
+        #[arg(long, default_value = "pid")]
+        form: String,
+        /// SIMC closed-loop time constant (s); default the plant's delay.
+        #[arg(long, allow_hyphen_values = true)]
+        tau_c: Option<f64>,
+    },
     /// Kitamori's denominator series: the Maclaurin coefficients a0, a1, ... of 1/G(s), delay included.
     Series {
         /// A model expression.
@@ -501,6 +554,41 @@ fn run(cmd: Cmd) -> Out {
             order,
         } => pade_cmd(expr.as_deref(), delay, num, den, order),
         Cmd::Series { expr, terms } => series_cmd(&expr, terms),
+        Cmd::Pid {
+            plant,
+            kp,
+            ki,
+            kd,
+            tf,
+            ti,
+            td,
+            n,
+            structure,
+            b,
+            c,
+            settling_band,
+        } => pid_cmd(
+            &plant,
+            PidArgs {
+                kp,
+                ki,
+                kd,
+                tf,
+                ti,
+                td,
+                n,
+            },
+            &structure,
+            b,
+            c,
+            settling_band,
+        ),
+        Cmd::Tune {
+            rule,
+            plant,
+            form,
+            tau_c,
+        } => tune_cmd(&rule, &plant, &form, tau_c),
         Cmd::Export {
             expr,
             pid,
@@ -1769,4 +1857,202 @@ fn c2d_ss_cmd(
             fmt(ts)
         ),
     ))
+}
+
+struct PidArgs {
+    kp: f64,
+    ki: Option<f64>,
+    kd: Option<f64>,
+    tf: Option<f64>,
+    ti: Option<f64>,
+    td: Option<f64>,
+    n: Option<f64>,
+}
+
+fn build_pid(a: &PidArgs) -> Result<seigyo::pid::Pid, Failure> {
+    use seigyo::pid::{Pid, StandardForm};
+    let parallel = a.ki.is_some() || a.kd.is_some() || a.tf.is_some();
+    let standard = a.ti.is_some() || a.td.is_some() || a.n.is_some();
+    if parallel && standard {
+        return Err(usage("give the parallel form (--kp --ki --kd [--tf]) or the standard form (--kp --ti --td [--n]), not both".into()));
+    }
+    Ok(if standard {
+        Pid::from_standard(StandardForm {
+            k: a.kp,
+            ti: a.ti,
+            td: a.td.unwrap_or(0.0),
+            n: a.n,
+        })?
+    } else {
+        Pid::new(
+            a.kp,
+            a.ki.unwrap_or(0.0),
+            a.kd.unwrap_or(0.0),
+            a.tf.unwrap_or(0.0),
+        )?
+    })
+}
+
+fn structure_of(s: &str, b: f64, c: f64) -> Result<seigyo::pid::Structure, Failure> {
+    use seigyo::pid::Structure;
+    Ok(match s {
+        "pid" => Structure::Pid,
+        "pi-d" => Structure::PiD,
+        "i-pd" => Structure::IPd,
+        "2dof" => {
+            if !(b.is_finite() && c.is_finite()) {
+                return Err(usage("--b and --c must be finite".into()));
+            }
+            Structure::TwoDof { b, c }
+        }
+        other => {
+            return Err(usage(format!(
+                "--structure must be pid, pi-d, i-pd or 2dof, got {other}"
+            )));
+        }
+    })
+}
+
+/// The analysis of a PID loop: margins, reference and disturbance steps, closed-loop roots, forms.
+fn pid_analysis(
+    g: &seigyo::Tf,
+    pid: &seigyo::pid::Pid,
+    st: seigyo::pid::Structure,
+    band: f64,
+) -> Result<(Value, String), Failure> {
+    use seigyo::time::{StepOptions, step_analysis};
+    let lp = seigyo::pid::loops(g, pid, st)?;
+    let opts = StepOptions {
+        settling_band: band,
+        rise: (0.1, 0.9),
+    };
+    let m = freq::margins(&lp.open_loop)?;
+    let roots = seigyo::stability::characteristic_roots(lp.reference.den(), 6)?;
+    let r = step_analysis(&lp.reference, None, 1000, &opts)?;
+    let d = step_analysis(&lp.disturbance, Some(r.response.horizon_s), 1000, &opts)?;
+    let u = if lp.control.is_proper() {
+        Some(
+            seigyo::time::simulate(&lp.control, &seigyo::time::Input::Step, &r.response.t, None)?.y,
+        )
+    } else {
+        None
+    };
+    let mut step = serde_json::to_value(&r.info).map_err(internal)?;
+    step["t"] = json!(r.response.t);
+    step["y"] = json!(r.response.y);
+    if let Some(u) = &u {
+        step["u"] = json!(u);
+    }
+    let mut dist = serde_json::to_value(&d.info).map_err(internal)?;
+    dist["t"] = json!(d.response.t);
+    dist["y"] = json!(d.response.y);
+    let v = json!({
+        "controller": {"parallel": pid, "standard": pid.standard(), "series": pid.series()},
+        "structure": st,
+        "margins": margin_json(&m),
+        "step": step,
+        "disturbance_step": dist,
+        "roots": serde_json::to_value(&roots).map_err(internal)?,
+    });
+    let sf = pid.standard();
+    let mut s = format!(
+        "controller: kp = {}, ki = {}, kd = {}, tf = {}  (K = {}, Ti = {}, Td = {})\n",
+        fmt(pid.kp),
+        fmt(pid.ki),
+        fmt(pid.kd),
+        fmt(pid.tf),
+        fmt(sf.k),
+        fmt_opt(sf.ti, "inf"),
+        fmt(sf.td)
+    );
+    s += &format!(
+        "margins:    GM {} dB at {} rad/s, PM {} deg at {} rad/s, DM {} s, closed loop {}\n",
+        fmt_opt(m.gain_margin_db, "inf"),
+        fmt_opt(m.phase_crossover_rad_s, "-"),
+        fmt_opt(m.phase_margin_deg, "inf"),
+        fmt_opt(m.gain_crossover_rad_s, "-"),
+        fmt_opt(m.delay_margin_s, "inf"),
+        if m.closed_loop_stable {
+            "stable"
+        } else {
+            "NOT stable"
+        }
+    );
+    s += &format!(
+        "reference:  rise {} s, settling {} s, overshoot {} %\n",
+        fmt_opt(r.info.rise_time, "never"),
+        fmt_opt(r.info.settling_time, "never"),
+        fmt_opt(r.info.overshoot_pct, "-")
+    );
+    s += &format!(
+        "disturbance: peak {} at {} s, IAE {}\n",
+        fmt_opt(d.info.peak, "-"),
+        fmt_opt(d.info.peak_time, "-"),
+        fmt_opt(d.info.iae, "-")
+    );
+    s += &format!(
+        "rightmost closed-loop root: {}",
+        roots
+            .roots
+            .first()
+            .map(|z| fmt_c(&C64::new(z.re, z.im)))
+            .unwrap_or_else(|| "-".into())
+    );
+    Ok((v, s))
+}
+
+fn pid_cmd(plant: &str, a: PidArgs, structure: &str, b: f64, c: f64, band: f64) -> Out {
+    if !(band > 0.0 && band < 1.0) {
+        return Err(usage(format!(
+            "--settling-band must be in (0, 1), got {band}"
+        )));
+    }
+    let g = parse_model(plant)?;
+    let pid = build_pid(&a)?;
+    let st = structure_of(structure, b, c)?;
+    pid_analysis(&g, &pid, st, band)
+}
+
+fn tune_cmd(rule: &str, plant: &str, form: &str, tau_c: Option<f64>) -> Out {
+    use seigyo::pid::{Form, Structure, simc, zn_step, zn_ultimate};
+    let g = parse_model(plant)?;
+    let f = Form::parse(form)?;
+    let t = match rule {
+        "zn-ultimate" => zn_ultimate(&g, f)?,
+        "zn-step" => zn_step(&g, f)?,
+        "simc" => {
+            if f != Form::Pi {
+                return Err(usage("simc gives a PI controller: use --form pi".into()));
+            }
+            simc(&g, tau_c)?
+        }
+        other => {
+            return Err(usage(format!(
+                "unknown rule '{other}' (zn-ultimate, zn-step, simc; more rules come with the PID issue)"
+            )));
+        }
+    };
+    let (analysis, text) = pid_analysis(&g, &t.pid, Structure::Pid, 0.02)?;
+    let st = t.standard;
+    let mut v = json!({
+        "kp": t.pid.kp, "ki": (t.pid.ki != 0.0).then_some(t.pid.ki), "kd": (t.pid.kd != 0.0).then_some(t.pid.kd),
+        "ti": st.ti, "td": (st.td != 0.0).then_some(st.td), "tf": (t.pid.tf != 0.0).then_some(t.pid.tf),
+        "structure": "pid", "method": t.method, "warnings": t.warnings,
+        "ultimate_gain": t.ultimate_gain, "ultimate_period_s": t.ultimate_period_s,
+    });
+    if let (Some(o), Some(an)) = (v.as_object_mut(), analysis.as_object()) {
+        for (k, x) in an {
+            o.insert(k.clone(), x.clone());
+        }
+    }
+    let mut s = format!("{}\n", t.method);
+    if let (Some(ku), Some(tu)) = (t.ultimate_gain, t.ultimate_period_s) {
+        s += &format!(
+            "ultimate gain {} , ultimate period {} s\n",
+            fmt(ku),
+            fmt(tu)
+        );
+    }
+    s += &text;
+    Ok((v, s))
 }

@@ -805,3 +805,91 @@ fn c2d_state_space_input() {
         assert!(!err.contains("panicked"));
     }
 }
+
+#[test]
+fn pid_and_tune_commands() {
+    let v = json(&["tune", "zn-ultimate", "--plant", "exp(-0.1*s)/(0.1*s+1)"]);
+    for k in [
+        "kp",
+        "ki",
+        "kd",
+        "ti",
+        "td",
+        "tf",
+        "structure",
+        "method",
+        "warnings",
+        "ultimate_gain",
+        "ultimate_period_s",
+        "margins",
+        "step",
+        "disturbance_step",
+        "roots",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert!((v["ultimate_gain"].as_f64().unwrap() - 2.2618263).abs() < 1e-6);
+    assert!((v["kp"].as_f64().unwrap() - 0.6 * v["ultimate_gain"].as_f64().unwrap()).abs() < 1e-12);
+    assert!(v["tf"].is_null());
+    assert_eq!(v["margins"]["closed_loop_stable"], true);
+    let v = json(&[
+        "pid",
+        "--plant",
+        "exp(-0.1*s)/(0.1*s+1)",
+        "--kp",
+        "0.8",
+        "--ti",
+        "1",
+        "--td",
+        "0.1",
+        "--structure",
+        "i-pd",
+    ]);
+    assert!(v["step"]["rise_time"].is_f64() && v["step"]["u"].is_array());
+    assert_eq!(v["controller"]["parallel"]["ki"], 0.8);
+    let v = json(&[
+        "tune",
+        "simc",
+        "--plant",
+        "2*exp(-0.5*s)/(3*s+1)",
+        "--form",
+        "pi",
+    ]);
+    assert!((v["kp"].as_f64().unwrap() - 1.5).abs() < 1e-12);
+    for bad in [
+        vec!["tune", "zn-ultimate", "--plant", "exp(-s)/s"],
+        vec!["tune", "zn-ultimate", "--plant", "1/(s-1)"],
+        vec!["tune", "zn-step", "--plant", "1/(s^2+s+1)"],
+        vec!["tune", "simc", "--plant", "exp(-s)/(s+1)", "--form", "pid"],
+        vec!["tune", "nope", "--plant", "1/(s+1)"],
+        vec![
+            "tune",
+            "zn-ultimate",
+            "--plant",
+            "exp(-s)/(s+1)",
+            "--form",
+            "x",
+        ],
+        vec![
+            "pid", "--plant", "1/(s+1)", "--kp", "1", "--ki", "1", "--ti", "2",
+        ],
+        vec!["pid", "--plant", "1/(s+1)", "--kp", "1", "--ti", "-2"],
+        vec![
+            "pid",
+            "--plant",
+            "1/(s+1)",
+            "--kp",
+            "1",
+            "--structure",
+            "odd",
+        ],
+        vec!["pid", "--plant", "1/(s+1)", "--kp", "nan"],
+    ] {
+        let (code, _, err) = seigyo(&bad);
+        assert!(code == 1 || code == 2, "{bad:?}: {code}");
+        assert!(
+            !err.contains("panicked") && !err.trim().is_empty(),
+            "{bad:?}: {err}"
+        );
+    }
+}

@@ -177,9 +177,27 @@ impl Pid {
         })
     }
 
-    /// The derivative operator `s/(tf s + 1)` (ideal `s` when `tf = 0`).
-    fn derivative(&self) -> Result<Tf> {
-        Tf::rational(Poly::s(), Poly::new([self.tf, 1.0]))
+    /// The controller's common denominator: `s (tf s + 1)` with integral action, `tf s + 1` without.
+    fn den(&self) -> Poly {
+        let filt = Poly::new([self.tf, 1.0]);
+        if self.ki != 0.0 {
+            &filt * &Poly::s()
+        } else {
+            filt
+        }
+    }
+
+    /// Numerator over [`Pid::den`] of `b kp + ki/s + c kd s/(tf s + 1)`.
+    fn num_weighted(&self, b: f64, c: f64) -> Poly {
+        let filt = Poly::new([self.tf, 1.0]);
+        let s = Poly::s();
+        if self.ki != 0.0 {
+            // (b kp s (tf s + 1) + ki (tf s + 1) + c kd s^2)
+            &(&(&filt * &s).scale(b * self.kp) + &filt.scale(self.ki))
+                + &(&s * &s).scale(c * self.kd)
+        } else {
+            &filt.scale(b * self.kp) + &s.scale(c * self.kd)
+        }
     }
 
     /// The controller seen from the measurement: `kp + ki/s + kd s/(tf s + 1)`.
@@ -187,14 +205,9 @@ impl Pid {
         self.weighted(1.0, 1.0)
     }
 
-    /// `b kp + ki/s + c kd s/(tf s + 1)`: the reference path of a 2-DOF PID.
+    /// `b kp + ki/s + c kd s/(tf s + 1)`: the reference path of a 2-DOF PID (same denominator as [`Pid::tf`]).
     pub fn weighted(&self, b: f64, c: f64) -> Result<Tf> {
-        let pd = Tf::gain(b * self.kp)?.add(&self.derivative()?.mul(&Tf::gain(c * self.kd)?)?)?;
-        if self.ki == 0.0 {
-            // no integral action: no pole at s = 0 in the controller
-            return Ok(pd);
-        }
-        pd.add(&Tf::rational(Poly::constant(self.ki), Poly::s())?)
+        Tf::rational(self.num_weighted(b, c), self.den())
     }
 }
 
@@ -211,20 +224,27 @@ pub struct PidLoops {
     pub control: Tf,
 }
 
-/// The loops of `pid` with structure `s` around the plant `g`.
+/// The loops of `pid` with structure `s` around the plant `g`. With `G = Ng/Dg` and the controller's common
+/// denominator `Dc`, every closed loop has the characteristic quasi-polynomial `Dg Dc + Ng Ncy` (no
+/// cancelled factors): reference `Ng Ncr / char`, disturbance `Ng Dc / char`, control `Ncr Dg / char`.
 pub fn loops(g: &Tf, pid: &Pid, s: Structure) -> Result<PidLoops> {
+    use crate::delay::QuasiPoly;
     let (b, c) = s.weights();
-    let cy = pid.tf()?;
-    let cr = pid.weighted(b, c)?;
-    let open_loop = cy.mul(g)?;
-    let reference = g.mul(&cr)?.div(&Tf::gain(1.0)?.add(&open_loop)?)?;
-    let disturbance = g.feedback(&cy)?;
-    let control = cr.div(&Tf::gain(1.0)?.add(&open_loop)?)?;
+    let dc = QuasiPoly::from_poly(pid.den());
+    let ncy = QuasiPoly::from_poly(pid.num_weighted(1.0, 1.0));
+    let ncr = QuasiPoly::from_poly(pid.num_weighted(b, c));
+    let (ng, dg) = (g.num(), g.den());
+    let chr = &(dg * &dc) + &(ng * &ncy);
+    if chr.is_zero() {
+        return Err(Error::InvalidInput(
+            "1 + C G is identically zero: the loop is ill-posed".into(),
+        ));
+    }
     Ok(PidLoops {
-        open_loop,
-        reference,
-        disturbance,
-        control,
+        open_loop: Tf::new(ng * &ncy, dg * &dc)?,
+        reference: Tf::new(ng * &ncr, chr.clone())?,
+        disturbance: Tf::new(ng * &dc, chr.clone())?,
+        control: Tf::new(&ncr * dg, chr)?,
     })
 }
 
