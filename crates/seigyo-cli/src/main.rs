@@ -281,6 +281,12 @@ enum Cmd {
         /// SIMC closed-loop time constant (s); default the plant's delay.
         #[arg(long, allow_hyphen_values = true)]
         tau_c: Option<f64>,
+        /// Kitamori: the structure (pid or i-pd).
+        #[arg(long, default_value = "pid")]
+        structure: String,
+        /// Kitamori: the reference model's time constant sigma (s); default from the next matching condition.
+        #[arg(long, allow_hyphen_values = true)]
+        tau: Option<f64>,
     },
     /// Kitamori's denominator series: the Maclaurin coefficients a0, a1, ... of 1/G(s), delay included.
     Series {
@@ -588,7 +594,9 @@ fn run(cmd: Cmd) -> Out {
             plant,
             form,
             tau_c,
-        } => tune_cmd(&rule, &plant, &form, tau_c),
+            structure,
+            tau,
+        } => tune_cmd(&rule, &plant, &form, tau_c, &structure, tau),
         Cmd::Export {
             expr,
             pid,
@@ -2013,11 +2021,23 @@ fn pid_cmd(plant: &str, a: PidArgs, structure: &str, b: f64, c: f64, band: f64) 
     pid_analysis(&g, &pid, st, band)
 }
 
-fn tune_cmd(rule: &str, plant: &str, form: &str, tau_c: Option<f64>) -> Out {
-    use seigyo::pid::{Form, Structure, simc, zn_step, zn_ultimate};
+fn tune_cmd(
+    rule: &str,
+    plant: &str,
+    form: &str,
+    tau_c: Option<f64>,
+    structure: &str,
+    tau: Option<f64>,
+) -> Out {
+    use seigyo::pid::{Form, Structure, kitamori, simc, zn_step, zn_ultimate};
     let g = parse_model(plant)?;
     let f = Form::parse(form)?;
+    let mut st = Structure::Pid;
     let t = match rule {
+        "kitamori" => {
+            st = structure_of(structure, 1.0, 1.0)?;
+            kitamori(&g, st, tau, None)?
+        }
         "zn-ultimate" => zn_ultimate(&g, f)?,
         "zn-step" => zn_step(&g, f)?,
         "simc" => {
@@ -2028,16 +2048,16 @@ fn tune_cmd(rule: &str, plant: &str, form: &str, tau_c: Option<f64>) -> Out {
         }
         other => {
             return Err(usage(format!(
-                "unknown rule '{other}' (zn-ultimate, zn-step, simc; more rules come with the PID issue)"
+                "unknown rule '{other}' (zn-ultimate, zn-step, simc, kitamori; more rules come with the PID issue)"
             )));
         }
     };
-    let (analysis, text) = pid_analysis(&g, &t.pid, Structure::Pid, 0.02)?;
-    let st = t.standard;
+    let (analysis, text) = pid_analysis(&g, &t.pid, st, 0.02)?;
+    let sf = t.standard;
     let mut v = json!({
         "kp": t.pid.kp, "ki": (t.pid.ki != 0.0).then_some(t.pid.ki), "kd": (t.pid.kd != 0.0).then_some(t.pid.kd),
-        "ti": st.ti, "td": (st.td != 0.0).then_some(st.td), "tf": (t.pid.tf != 0.0).then_some(t.pid.tf),
-        "structure": "pid", "method": t.method, "warnings": t.warnings,
+        "ti": sf.ti, "td": (sf.td != 0.0).then_some(sf.td), "tf": (t.pid.tf != 0.0).then_some(t.pid.tf),
+        "structure": structure_name(st), "method": t.method, "warnings": t.warnings,
         "ultimate_gain": t.ultimate_gain, "ultimate_period_s": t.ultimate_period_s,
     });
     if let (Some(o), Some(an)) = (v.as_object_mut(), analysis.as_object()) {
@@ -2055,4 +2075,14 @@ fn tune_cmd(rule: &str, plant: &str, form: &str, tau_c: Option<f64>) -> Out {
     }
     s += &text;
     Ok((v, s))
+}
+
+fn structure_name(s: seigyo::pid::Structure) -> &'static str {
+    use seigyo::pid::Structure;
+    match s {
+        Structure::Pid => "pid",
+        Structure::PiD => "pi-d",
+        Structure::IPd => "i-pd",
+        Structure::TwoDof { .. } => "2dof",
+    }
 }
