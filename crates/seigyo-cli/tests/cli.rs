@@ -849,6 +849,17 @@ fn pid_and_tune_commands() {
     assert_eq!(v["controller"]["parallel"]["ki"], 0.8);
     let v = json(&[
         "tune",
+        "kitamori",
+        "--plant",
+        "exp(-0.1*s)/(0.1*s+1)",
+        "--structure",
+        "i-pd",
+    ]);
+    assert_eq!(v["structure"], "i-pd");
+    assert!(v["method"].as_str().unwrap().contains("Kitamori"));
+    assert!(v["step"]["overshoot_pct"].as_f64().unwrap() < 10.0);
+    let v = json(&[
+        "tune",
         "simc",
         "--plant",
         "2*exp(-0.5*s)/(3*s+1)",
@@ -884,6 +895,23 @@ fn pid_and_tune_commands() {
             "odd",
         ],
         vec!["pid", "--plant", "1/(s+1)", "--kp", "nan"],
+        vec![
+            "tune",
+            "kitamori",
+            "--plant",
+            "exp(-s)/(s+1)",
+            "--structure",
+            "pi-d",
+        ],
+        vec!["tune", "kitamori", "--plant", "s/(s+1)"],
+        vec![
+            "tune",
+            "kitamori",
+            "--plant",
+            "exp(-s)/(s+1)",
+            "--tau",
+            "-1",
+        ],
     ] {
         let (code, _, err) = seigyo(&bad);
         assert!(code == 1 || code == 2, "{bad:?}: {code}");
