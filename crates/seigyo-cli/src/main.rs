@@ -2062,7 +2062,7 @@ fn tune_cmd(
     });
     if let (Some(o), Some(an)) = (v.as_object_mut(), analysis.as_object()) {
         for (k, x) in an {
-            o.insert(k.clone(), x.clone());
+            o.entry(k.clone()).or_insert_with(|| x.clone());
         }
     }
     let mut s = format!("{}\n", t.method);
