@@ -91,5 +91,29 @@ fn bench_discrete(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench, bench_time, bench_discrete);
+fn bench_pid(c: &mut Criterion) {
+    // A classical rule with its loop analysis: ZN ultimate sensitivity on seed 001's plant, then margins,
+    // reference and disturbance steps (exact delay, 1000 points) and the closed-loop roots.
+    let g = parse("exp(-0.1*s)/(0.1*s+1)").unwrap();
+    let opts = seigyo::time::StepOptions::default();
+    c.bench_function("zn_ultimate_with_loop_analysis", |b| {
+        b.iter(|| {
+            let t = seigyo::pid::zn_ultimate(black_box(&g), seigyo::pid::Form::Pid).unwrap();
+            let lp = seigyo::pid::loops(&g, &t.pid, seigyo::pid::Structure::Pid).unwrap();
+            let m = seigyo::freq::margins(&lp.open_loop).unwrap();
+            let r = seigyo::time::step_analysis(&lp.reference, None, 1000, &opts).unwrap();
+            let d = seigyo::time::step_analysis(
+                &lp.disturbance,
+                Some(r.response.horizon_s),
+                1000,
+                &opts,
+            )
+            .unwrap();
+            let roots = seigyo::stability::characteristic_roots(lp.reference.den(), 6).unwrap();
+            (m, r.info.rise_time, d.info.iae, roots.stable)
+        })
+    });
+}
+
+criterion_group!(benches, bench, bench_time, bench_discrete, bench_pid);
 criterion_main!(benches);
