@@ -763,7 +763,37 @@ pub fn step_info(r: &Response, yss: Option<f64>, stable: bool, opt: &StepOptions
     let y0 = r.y.first().copied().unwrap_or(0.0);
     let mv = yss - y0;
     if mv.abs() <= 1e-12 * yss.abs().max(y0.abs()).max(1e-300) {
-        notes.push("the final value equals the initial value: no move to measure rise, overshoot or settling".into());
+        // A response that returns to where it started (a disturbance rejected by integral action): the
+        // peak is the largest deviation |y - y0|, found on the nodes and refined on the dense output.
+        notes.push(
+            "the final value equals the initial value: no rise, overshoot or settling; peak is the largest deviation from it"
+                .into(),
+        );
+        let dev = |t: f64| (r.eval(t) - y0).abs();
+        let (mut ib, mut best) = (0usize, -1.0f64);
+        for (k, &t) in nodes.iter().enumerate() {
+            let v = dev(t);
+            if v > best {
+                best = v;
+                ib = k;
+            }
+        }
+        let mut tp = nodes[ib];
+        if ib > 0 && ib + 1 < nodes.len() {
+            let (mut a, mut b) = (nodes[ib - 1], nodes[ib + 1]);
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            for _ in 0..80 {
+                let c = b - g * (b - a);
+                let d = a + g * (b - a);
+                if dev(c) > dev(d) { b = d } else { a = c }
+            }
+            let tm = 0.5 * (a + b);
+            if dev(tm) > best {
+                tp = tm;
+            }
+        }
+        info.peak = Some(r.eval(tp));
+        info.peak_time = Some(tp);
         info.notes = notes;
         return info;
     }
@@ -1001,6 +1031,21 @@ mod metric_tests {
         // an integrator does not settle
         let n = info("1/s", Some(5.0));
         assert!(n.settling_time.is_none() && n.steady_state.is_none());
+    }
+
+    /// A disturbance step rejected by a PI loop returns to 0: its peak is the largest deviation. For
+    /// `s/(s+1)^2` the response is `t e^{-t}`, peak `1/e` at `t = 1`.
+    #[test]
+    fn returning_response_reports_its_peak_deviation() {
+        let i = info("s/(s+1)^2", Some(30.0));
+        // (1e-6: the accuracy the simulation guarantees, issue 3)
+        assert!(
+            (i.peak.unwrap() - (-1f64).exp()).abs() < 1e-6 * (-1f64).exp(),
+            "{:?}",
+            i.peak
+        );
+        assert!((i.peak_time.unwrap() - 1.0).abs() < 1e-6);
+        assert!(i.rise_time.is_none() && i.overshoot_pct.is_none());
     }
 
     #[test]
