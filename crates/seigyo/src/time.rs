@@ -1044,7 +1044,12 @@ mod metric_tests {
             "{:?}",
             i.peak
         );
-        assert!((i.peak_time.unwrap() - 1.0).abs() < 1e-6);
+        // a flat maximum: a value error e moves the peak time by ~sqrt(e / y"), here ~1e-4
+        assert!(
+            (i.peak_time.unwrap() - 1.0).abs() < 1e-3,
+            "{:?}",
+            i.peak_time
+        );
         assert!(i.rise_time.is_none() && i.overshoot_pct.is_none());
     }
 
