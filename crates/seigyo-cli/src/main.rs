@@ -287,6 +287,15 @@ enum Cmd {
         /// Kitamori: the reference model's time constant sigma (s); default from the next matching condition.
         #[arg(long, allow_hyphen_values = true)]
         tau: Option<f64>,
+        /// Pole placement: multiple or butterworth.
+        #[arg(long, default_value = "multiple")]
+        placement: String,
+        /// Pole placement: the closed-loop pole frequency (Hz).
+        #[arg(long, allow_hyphen_values = true)]
+        pole_hz: Option<f64>,
+        /// Pole placement: the Padé order of the delay model.
+        #[arg(long, default_value_t = 2)]
+        pade_order: usize,
     },
     /// Kitamori's denominator series: the Maclaurin coefficients a0, a1, ... of 1/G(s), delay included.
     Series {
@@ -592,10 +601,21 @@ fn run(cmd: Cmd) -> Out {
         Cmd::Tune {
             rule,
             plant,
+            placement,
+            pole_hz,
+            pade_order,
+            ..
+        } if rule == "pole-placement" => {
+            pole_placement_cmd(&plant, &placement, pole_hz, pade_order)
+        }
+        Cmd::Tune {
+            rule,
+            plant,
             form,
             tau_c,
             structure,
             tau,
+            ..
         } => tune_cmd(&rule, &plant, &form, tau_c, &structure, tau),
         Cmd::Export {
             expr,
@@ -2085,4 +2105,68 @@ fn structure_name(s: seigyo::pid::Structure) -> &'static str {
         Structure::IPd => "i-pd",
         Structure::TwoDof { .. } => "2dof",
     }
+}
+
+fn pole_placement_cmd(
+    plant: &str,
+    placement: &str,
+    pole_hz: Option<f64>,
+    pade_order: usize,
+) -> Out {
+    use seigyo::pid::{Placement, pole_placement};
+    let pl = match placement {
+        "multiple" => Placement::Multiple,
+        "butterworth" => Placement::Butterworth,
+        other => {
+            return Err(usage(format!(
+                "--placement must be multiple or butterworth, got {other}"
+            )));
+        }
+    };
+    let hz = pole_hz
+        .ok_or_else(|| usage("--pole-hz F (the closed-loop pole frequency) is required".into()))?;
+    if !(hz > 0.0 && hz.is_finite()) {
+        return Err(usage(format!(
+            "--pole-hz must be a positive frequency, got {hz}"
+        )));
+    }
+    if !(1..=20).contains(&pade_order) {
+        return Err(usage(format!(
+            "--pade-order must be between 1 and 20, got {pade_order}"
+        )));
+    }
+    let g = parse_model(plant)?;
+    let d = pole_placement(&g, pl, 2.0 * std::f64::consts::PI * hz, pade_order)?;
+    let c = seigyo::Tf::rational(
+        seigyo::Poly::new(d.num.clone()),
+        seigyo::Poly::new(d.den.clone()),
+    )?;
+    // controller stability: its poles other than the integrator
+    let cpoles = seigyo::Poly::new(d.den.clone()).roots()?;
+    let controller_stable = cpoles.iter().all(|z| z.re < 0.0 || z.norm() == 0.0);
+    let l = c.mul(&g)?;
+    let m = freq::margins(&l)?;
+    let v = json!({
+        "kp": d.kp, "ki": d.ki, "kd": d.kd, "tau_d": d.tau_d,
+        "controller": {"num": d.num, "den": d.den}, "controller_stable": controller_stable,
+        "closed_loop_stable": m.closed_loop_stable, "margins": margin_json(&m), "pade_order": pade_order,
+        "pole_hz": hz, "placement": placement,
+    });
+    let s = format!(
+        "pole placement ({placement}) at {} Hz on a Padé({pade_order}) model\nKp = {}, Ki = {}, Kd = {}, tau_d = {}\ncontroller stable: {}; closed loop with the exact delay: {} (PM {} deg, GM {} dB)",
+        fmt(hz),
+        fmt_opt(d.kp, "-"),
+        fmt_opt(d.ki, "-"),
+        fmt_opt(d.kd, "-"),
+        fmt_opt(d.tau_d, "-"),
+        if controller_stable { "yes" } else { "NO" },
+        if m.closed_loop_stable {
+            "stable"
+        } else {
+            "NOT stable"
+        },
+        fmt_opt(m.phase_margin_deg, "inf"),
+        fmt_opt(m.gain_margin_db, "inf")
+    );
+    Ok((v, s))
 }

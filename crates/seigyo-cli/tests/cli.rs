@@ -921,3 +921,77 @@ fn pid_and_tune_commands() {
         );
     }
 }
+
+/// Seed 000 from the command line: 50 Hz multiple-root placement gives a stable controller and a stable
+/// loop with the exact delay; at 70 Hz tau_d < 0 (an unstable controller) and the exact loop is unstable,
+/// as the seed's experiment found (the control signal diverged).
+#[test]
+fn pole_placement_command() {
+    let v = json(&[
+        "tune",
+        "pole-placement",
+        "--plant",
+        "0.4*exp(-0.008*s)",
+        "--pole-hz",
+        "50",
+    ]);
+    for k in [
+        "kp",
+        "ki",
+        "kd",
+        "tau_d",
+        "controller",
+        "controller_stable",
+        "closed_loop_stable",
+        "margins",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(v["controller_stable"], true);
+    assert_eq!(v["closed_loop_stable"], true);
+    let v = json(&[
+        "tune",
+        "pole-placement",
+        "--plant",
+        "0.4*exp(-0.008*s)",
+        "--pole-hz",
+        "70",
+    ]);
+    assert!(v["tau_d"].as_f64().unwrap() < 0.0);
+    assert_eq!(v["controller_stable"], false);
+    assert_eq!(v["closed_loop_stable"], false);
+    for bad in [
+        vec!["tune", "pole-placement", "--plant", "0.4*exp(-0.008*s)"],
+        vec![
+            "tune",
+            "pole-placement",
+            "--plant",
+            "0.4*exp(-0.008*s)",
+            "--pole-hz",
+            "0",
+        ],
+        vec![
+            "tune",
+            "pole-placement",
+            "--plant",
+            "0.4*exp(-0.008*s)",
+            "--pole-hz",
+            "50",
+            "--placement",
+            "x",
+        ],
+        vec![
+            "tune",
+            "pole-placement",
+            "--plant",
+            "0.4*exp(-0.008*s)",
+            "--pole-hz",
+            "50",
+            "--pade-order",
+            "0",
+        ],
+    ] {
+        let (code, _, err) = seigyo(&bad);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+    }
+}
