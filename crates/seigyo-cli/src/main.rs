@@ -297,6 +297,26 @@ enum Cmd {
         #[arg(long, default_value_t = 2)]
         pade_order: usize,
     },
+    /// Sweep a design over a parameter: `sweep pole-placement --plant EXPR --from-hz A --to-hz B`.
+    Sweep {
+        /// What to sweep: pole-placement.
+        what: String,
+        /// The plant.
+        #[arg(long)]
+        plant: String,
+        /// multiple or butterworth.
+        #[arg(long, default_value = "multiple")]
+        placement: String,
+        /// Lowest pole frequency (Hz).
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+        from_hz: f64,
+        /// Highest pole frequency (Hz).
+        #[arg(long, default_value_t = 200.0, allow_hyphen_values = true)]
+        to_hz: f64,
+        /// Step (Hz).
+        #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
+        step_hz: f64,
+    },
     /// Kitamori's denominator series: the Maclaurin coefficients a0, a1, ... of 1/G(s), delay included.
     Series {
         /// A model expression.
@@ -569,6 +589,14 @@ fn run(cmd: Cmd) -> Out {
             order,
         } => pade_cmd(expr.as_deref(), delay, num, den, order),
         Cmd::Series { expr, terms } => series_cmd(&expr, terms),
+        Cmd::Sweep {
+            what,
+            plant,
+            placement,
+            from_hz,
+            to_hz,
+            step_hz,
+        } => sweep_cmd(&what, &plant, &placement, from_hz, to_hz, step_hz),
         Cmd::Pid {
             plant,
             kp,
@@ -2167,6 +2195,65 @@ fn pole_placement_cmd(
         },
         fmt_opt(m.phase_margin_deg, "inf"),
         fmt_opt(m.gain_margin_db, "inf")
+    );
+    Ok((v, s))
+}
+
+fn sweep_cmd(what: &str, plant: &str, placement: &str, from: f64, to: f64, step: f64) -> Out {
+    use seigyo::pid::{Placement, pole_placement_sweep};
+    if what != "pole-placement" {
+        return Err(usage(format!("unknown sweep '{what}' (pole-placement)")));
+    }
+    let pl = match placement {
+        "multiple" => Placement::Multiple,
+        "butterworth" => Placement::Butterworth,
+        other => {
+            return Err(usage(format!(
+                "--placement must be multiple or butterworth, got {other}"
+            )));
+        }
+    };
+    if !(from > 0.0 && to > from && step > 0.0 && (to - from) / step <= 1e6) {
+        return Err(usage(format!(
+            "need 0 < --from-hz < --to-hz and 0 < --step-hz (at most 1e6 points), got {from}, {to}, {step}"
+        )));
+    }
+    let g = parse_model(plant)?;
+    let sw = pole_placement_sweep(&g, pl, from, to, step, 2)?;
+    let v = json!({
+        "f_hz": sw.f_hz, "kp": sw.kp, "ki": sw.ki, "kd": sw.kd, "tau_d": sw.tau_d,
+        "closed_loop_stable": sw.closed_loop_stable,
+        "sign_changes_hz": {"kp": sw.sign_changes_hz[0], "ki": sw.sign_changes_hz[1], "kd": sw.sign_changes_hz[2], "tau_d": sw.sign_changes_hz[3]},
+        "asymptote_hz": sw.asymptote_hz, "admissible_hz": sw.admissible_hz,
+    });
+    let list = |v: &[f64]| {
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.iter().map(|x| fmt(*x)).collect::<Vec<_>>().join(", ")
+        }
+    };
+    let mut s = format!(
+        "pole-placement sweep ({placement}), {} to {} Hz in {} Hz steps\n",
+        fmt(from),
+        fmt(to),
+        fmt(step)
+    );
+    s += &format!("asymptote (d1 = 0): {} Hz\n", list(&sw.asymptote_hz));
+    for (name, k) in ["Kp", "Ki", "Kd", "tau_d"].iter().zip(0..4) {
+        s += &format!("{name} = 0 at: {} Hz\n", list(&sw.sign_changes_hz[k]));
+    }
+    s += &format!(
+        "all four positive: {}",
+        if sw.admissible_hz.is_empty() {
+            "nowhere".to_string()
+        } else {
+            sw.admissible_hz
+                .iter()
+                .map(|[a, b]| format!("{} to {} Hz", fmt(*a), fmt(*b)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
     );
     Ok((v, s))
 }

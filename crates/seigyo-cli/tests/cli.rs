@@ -995,3 +995,60 @@ fn pole_placement_command() {
         assert_eq!(code, 2, "{bad:?}: {err}");
     }
 }
+
+#[test]
+fn sweep_command() {
+    let v = json(&[
+        "sweep",
+        "pole-placement",
+        "--plant",
+        "0.4*exp(-0.008*s)",
+        "--from-hz",
+        "1",
+        "--to-hz",
+        "200",
+        "--step-hz",
+        "0.5",
+    ]);
+    for k in [
+        "f_hz",
+        "kp",
+        "ki",
+        "kd",
+        "tau_d",
+        "sign_changes_hz",
+        "asymptote_hz",
+        "admissible_hz",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    let adm = &v["admissible_hz"][0];
+    assert!(
+        (adm[0].as_f64().unwrap() - 27.6534).abs() < 1e-3
+            && (adm[1].as_f64().unwrap() - 68.9161).abs() < 1e-3
+    );
+    for bad in [
+        vec![
+            "sweep",
+            "pole-placement",
+            "--plant",
+            "0.4*exp(-0.008*s)",
+            "--from-hz",
+            "0",
+        ],
+        vec![
+            "sweep",
+            "pole-placement",
+            "--plant",
+            "0.4*exp(-0.008*s)",
+            "--step-hz",
+            "-1",
+        ],
+        vec!["sweep", "nope", "--plant", "0.4*exp(-0.008*s)"],
+        vec!["sweep", "pole-placement", "--plant", "1/(s+1)"],
+    ] {
+        let (code, _, err) = seigyo(&bad);
+        assert!(code == 1 || code == 2, "{bad:?}: {code}");
+        assert!(!err.contains("panicked"));
+    }
+}

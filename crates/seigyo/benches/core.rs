@@ -115,5 +115,33 @@ fn bench_pid(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench, bench_time, bench_discrete, bench_pid);
+fn bench_sweep(c: &mut Criterion) {
+    // Seed 000's full sweep: 1-200 Hz at 0.1 Hz, every design with its exact-delay stability.
+    let g = parse("0.4*exp(-0.008*s)").unwrap();
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(10);
+    group.bench_function("pole_placement_sweep_1_200hz_0p1", |b| {
+        b.iter(|| {
+            seigyo::pid::pole_placement_sweep(
+                black_box(&g),
+                seigyo::pid::Placement::Multiple,
+                1.0,
+                200.0,
+                0.1,
+                2,
+            )
+            .unwrap()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    bench,
+    bench_time,
+    bench_discrete,
+    bench_pid,
+    bench_sweep
+);
 criterion_main!(benches);

@@ -728,6 +728,140 @@ pub fn pole_placement(
     })
 }
 
+/// A pole-placement sweep over the pole frequency (seed 000 Fig. 7).
+#[derive(Clone, Debug, Serialize)]
+pub struct PoleSweep {
+    /// Pole frequencies (Hz).
+    pub f_hz: Vec<f64>,
+    /// `Kp` at each frequency.
+    pub kp: Vec<f64>,
+    /// `Ki`.
+    pub ki: Vec<f64>,
+    /// `Kd`.
+    pub kd: Vec<f64>,
+    /// `tau_d`.
+    pub tau_d: Vec<f64>,
+    /// Closed-loop stability of each design with the exact delay (Nyquist).
+    pub closed_loop_stable: Vec<bool>,
+    /// Frequencies (Hz) where each gain crosses zero, refined by bisection: `[kp, ki, kd, tau_d]`.
+    pub sign_changes_hz: [Vec<f64>; 4],
+    /// Frequencies (Hz) where the gains pass through infinity (`d1 = 0`: the controller's second pole at
+    /// the origin), refined by bisection.
+    pub asymptote_hz: Vec<f64>,
+    /// Intervals `[lo, hi]` (Hz) where all four are positive.
+    pub admissible_hz: Vec<[f64; 2]>,
+}
+
+/// Sweeps [`pole_placement`] (second-order controller) from `f_lo` to `f_hi` Hz in steps of `df`; every sign
+/// change and asymptote is located by bisection on the design itself, not to the grid's resolution.
+pub fn pole_placement_sweep(
+    g: &Tf,
+    placement: Placement,
+    f_lo: f64,
+    f_hi: f64,
+    df: f64,
+    pade_order: usize,
+) -> Result<PoleSweep> {
+    if !(f_lo > 0.0 && f_hi > f_lo && df > 0.0 && ((f_hi - f_lo) / df) < 1e6) {
+        return Err(Error::InvalidInput(format!(
+            "the sweep needs 0 < from < to and a step > 0 (at most 1e6 points), got {f_lo}, {f_hi}, {df}"
+        )));
+    }
+    let two_pi = 2.0 * core::f64::consts::PI;
+    let n = ((f_hi - f_lo) / df).round() as usize + 1;
+    let design = |hz: f64| -> Result<[f64; 5]> {
+        let d = pole_placement(g, placement, two_pi * hz, pade_order)?;
+        match (d.kp, d.ki, d.kd, d.tau_d) {
+            (Some(kp), Some(ki), Some(kd), Some(td)) => Ok([kp, ki, kd, td, d.den[1]]),
+            _ => Err(Error::Unsupported(
+                "the sweep needs a second-order controller (Padé order 2 of a static plant)".into(),
+            )),
+        }
+    };
+    let mut out = PoleSweep {
+        f_hz: Vec::with_capacity(n),
+        kp: Vec::with_capacity(n),
+        ki: Vec::with_capacity(n),
+        kd: Vec::with_capacity(n),
+        tau_d: Vec::with_capacity(n),
+        closed_loop_stable: Vec::with_capacity(n),
+        sign_changes_hz: Default::default(),
+        asymptote_hz: Vec::new(),
+        admissible_hz: Vec::new(),
+    };
+    let mut prev: Option<(f64, [f64; 5])> = None;
+    let refine = |which: usize, mut a: f64, mut b: f64| -> Result<f64> {
+        let fa = design(a)?[which];
+        for _ in 0..60 {
+            let m = 0.5 * (a + b);
+            if (design(m)?[which] > 0.0) == (fa > 0.0) {
+                a = m
+            } else {
+                b = m
+            }
+        }
+        Ok(0.5 * (a + b))
+    };
+    let mut open_lo: Option<f64> = None;
+    let mut last_event = f_lo; // the latest refined sign change or asymptote
+    for i in 0..n {
+        let hz = f_lo + df * i as f64;
+        let d = design(hz)?;
+        // The designed controller (Kp + Ki/s + Kd s/(tau_d s + 1) over s (tau_d s + 1)) around the exact plant.
+        let cz = Tf::rational(
+            Poly::new([d[0] * d[3] + d[2], d[0] + d[1] * d[3], d[1]]),
+            Poly::new([d[3], 1.0, 0.0]),
+        )?;
+        let stable = crate::freq::nyquist_stability(&cz.mul(g)?)
+            .map(|r| r.stable)
+            .unwrap_or(false);
+        out.f_hz.push(hz);
+        out.kp.push(d[0]);
+        out.ki.push(d[1]);
+        out.kd.push(d[2]);
+        out.tau_d.push(d[3]);
+        out.closed_loop_stable.push(stable);
+        if let Some((ph, pd)) = prev {
+            let asym = (pd[4] > 0.0) != (d[4] > 0.0);
+            if asym {
+                let a = refine(4, ph, hz)?;
+                out.asymptote_hz.push(a);
+                last_event = last_event.max(a);
+            }
+            for k in 0..4 {
+                if (pd[k] > 0.0) != (d[k] > 0.0) {
+                    // a sign change through infinity is the asymptote, not a zero
+                    let z = refine(k, ph, hz)?;
+                    let through_infinity = asym
+                        && out
+                            .asymptote_hz
+                            .last()
+                            .map(|a| (a - z).abs() < 1e-6 * z)
+                            .unwrap_or(false);
+                    if !through_infinity {
+                        out.sign_changes_hz[k].push(z);
+                    }
+                    last_event = last_event.max(z);
+                }
+            }
+        }
+        let all_pos = d[..4].iter().all(|x| *x > 0.0);
+        match (all_pos, open_lo) {
+            (true, None) => open_lo = Some(if i == 0 { hz } else { last_event }),
+            (false, Some(lo)) => {
+                out.admissible_hz.push([lo, last_event]);
+                open_lo = None;
+            }
+            _ => {}
+        }
+        prev = Some((hz, d));
+    }
+    if let Some(lo) = open_lo {
+        out.admissible_hz.push([lo, f_hi]);
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1024,6 +1158,35 @@ mod tests {
             );
         }
         assert!(pole_placement(&g, Placement::Multiple, 0.0, 2).is_err());
+    }
+
+    /// Seed 000 Fig. 7 and §3.2.1: the multiple-root sweep 1–200 Hz has its asymptote at 23.5 Hz, Kp
+    /// positive from 27.65 Hz and tau_d negative from 68.9 Hz: the admissible interval is 27.65–68.92 Hz
+    /// (seed: 27.7–68.9 Hz). Every sign change is refined below the 0.1 Hz grid.
+    #[test]
+    fn seed_000_sweep() {
+        let g = parse("0.4*exp(-0.008*s)").unwrap();
+        let sw = pole_placement_sweep(&g, Placement::Multiple, 1.0, 200.0, 0.1, 2).unwrap();
+        assert_eq!(sw.f_hz.len(), 1991);
+        let asym =
+            (3f64.sqrt() * (1.0 + 2f64.sqrt()) - 3.0) / 0.008 / (2.0 * core::f64::consts::PI);
+        assert_eq!(sw.asymptote_hz.len(), 1);
+        assert!(
+            (sw.asymptote_hz[0] - asym).abs() < 1e-6,
+            "{:?} vs {asym}",
+            sw.asymptote_hz
+        );
+        let td0 = 2.0 * 3f64.sqrt() / 0.008 / (2.0 * core::f64::consts::PI);
+        assert_eq!(sw.admissible_hz.len(), 1, "{:?}", sw.admissible_hz);
+        let [lo, hi] = sw.admissible_hz[0];
+        assert!(
+            (lo - 27.6534).abs() < 1e-3 && (hi - td0).abs() < 1e-6,
+            "{lo} {hi}"
+        );
+        assert!(sw.sign_changes_hz[3].iter().any(|f| (f - td0).abs() < 1e-6));
+        // the exact-delay verdict: designs at 40 and 50 Hz are stable, at 70 Hz not
+        let at = |hz: f64| sw.closed_loop_stable[((hz - 1.0) / 0.1).round() as usize];
+        assert!(at(40.0) && at(50.0) && !at(70.0));
     }
 
     #[test]
