@@ -355,6 +355,16 @@ impl From<Error> for Failure {
     }
 }
 
+/// An unstable model given to a step analysis: bad input (exit 2), with the data still shown.
+fn unstable(message: String, v: Value, text: String) -> Failure {
+    Failure {
+        code: 2,
+        kind: "unstable".into(),
+        message,
+        partial: Some((v, text)),
+    }
+}
+
 fn usage(message: String) -> Failure {
     Failure {
         code: 2,
@@ -1145,15 +1155,14 @@ fn step_cmd(
     }
     if !i.stable {
         // Bad input for a step analysis: the data are shown, and the exit code says it.
-        return Err(Failure {
-            code: 2,
-            kind: "unstable".into(),
-            message: format!(
+        return Err(unstable(
+            format!(
                 "the model is unstable (spectral abscissa {}): its step response does not settle",
                 fmt(a.spectral_abscissa)
             ),
-            partial: Some((v, s)),
-        });
+            v,
+            s,
+        ));
     }
     Ok((v, s))
 }
@@ -1584,15 +1593,14 @@ fn discrete_step(e: &str, ts: f64, points: usize) -> Out {
         fmt_opt(yss, "none")
     );
     if !st.stable {
-        return Err(Failure {
-            code: 2,
-            kind: "unstable".into(),
-            message: format!(
+        return Err(unstable(
+            format!(
                 "the discrete model is unstable (spectral radius {})",
                 fmt(st.spectral_radius)
             ),
-            partial: Some((v, s)),
-        });
+            v,
+            s,
+        ));
     }
     Ok((v, s))
 }

@@ -796,7 +796,7 @@ pub struct Margins {
 /// Refines a root of `f` bracketed in `[a, b]` (`f(a)`, `f(b)` of opposite signs) by the Illinois variant
 /// of regula falsi (Dowell & Jarratt, BIT 11, 1971): superlinear, and it never leaves the bracket. Falls back
 /// to bisection steps when the interpolation stalls; stops at a bracket of a few ulps.
-fn bisect(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+pub(crate) fn bisect(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
     let mut fa = f(a);
     let mut fb = f(b);
     if fa == 0.0 {
@@ -1281,7 +1281,7 @@ pub struct Sensitivity {
 }
 
 /// Golden-section refinement of a maximum of `f` near `w[i]` on `[w[i-1], w[i+1]]`.
-fn refine_peak(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
+pub(crate) fn refine_peak(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut a, mut b) = (a, b);
     let mut c = b - g * (b - a);

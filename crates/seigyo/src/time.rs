@@ -678,7 +678,9 @@ pub struct StepInfo {
     pub notes: Vec<String>,
 }
 
-fn refine_crossing(r: &Response, f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+/// The crossing of zero by `f` in `[a, b]` (`b` if `f` does not change sign there), by the shared root
+/// refinement of [`crate::freq`].
+fn refine_crossing(f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let (fa, fb) = (f(a), f(b));
     if fa == 0.0 {
         return a;
@@ -686,24 +688,28 @@ fn refine_crossing(r: &Response, f: &dyn Fn(f64) -> f64, a: f64, b: f64) -> f64 
     if fa * fb > 0.0 {
         return b;
     }
-    let _ = r;
-    let mut lo = a;
-    let mut hi = b;
-    let mut flo = fa;
-    for _ in 0..100 {
-        let m = 0.5 * (lo + hi);
-        let fm = f(m);
-        if (fm > 0.0) == (flo > 0.0) {
-            lo = m;
-            flo = fm;
-        } else {
-            hi = m;
-        }
-        if hi - lo <= 1e-15 * hi.abs().max(1e-300) {
-            break;
+    crate::freq::bisect(f, a, b)
+}
+
+/// The largest value of `f` over the nodes, refined by golden section between the neighbours of the best
+/// node (kept only if it improves on the node): `(t, f(t))`.
+fn peak_near(nodes: &[f64], f: &dyn Fn(f64) -> f64) -> (f64, f64) {
+    let (mut ib, mut best) = (0usize, f64::NEG_INFINITY);
+    for (k, &t) in nodes.iter().enumerate() {
+        let v = f(t);
+        if v > best {
+            best = v;
+            ib = k;
         }
     }
-    0.5 * (lo + hi)
+    let mut out = (nodes[ib], best);
+    if ib > 0 && ib + 1 < nodes.len() {
+        let (tm, vm) = crate::freq::refine_peak(f, nodes[ib - 1], nodes[ib + 1]);
+        if vm > best {
+            out = (tm, vm);
+        }
+    }
+    out
 }
 
 /// Metrics of a simulated unit-step response with final value `yss` (`None`: the response does not settle
@@ -770,28 +776,7 @@ pub fn step_info(r: &Response, yss: Option<f64>, stable: bool, opt: &StepOptions
                 .into(),
         );
         let dev = |t: f64| (r.eval(t) - y0).abs();
-        let (mut ib, mut best) = (0usize, -1.0f64);
-        for (k, &t) in nodes.iter().enumerate() {
-            let v = dev(t);
-            if v > best {
-                best = v;
-                ib = k;
-            }
-        }
-        let mut tp = nodes[ib];
-        if ib > 0 && ib + 1 < nodes.len() {
-            let (mut a, mut b) = (nodes[ib - 1], nodes[ib + 1]);
-            let g = 0.5 * (5f64.sqrt() - 1.0);
-            for _ in 0..80 {
-                let c = b - g * (b - a);
-                let d = a + g * (b - a);
-                if dev(c) > dev(d) { b = d } else { a = c }
-            }
-            let tm = 0.5 * (a + b);
-            if dev(tm) > best {
-                tp = tm;
-            }
-        }
+        let (tp, _) = peak_near(nodes, &dev);
         info.peak = Some(r.eval(tp));
         info.peak_time = Some(tp);
         info.notes = notes;
@@ -813,7 +798,6 @@ pub fn step_info(r: &Response, yss: Option<f64>, stable: bool, opt: &StepOptions
             return Some(nodes[0]);
         }
         Some(refine_crossing(
-            r,
             &|t| norm(t) - level,
             nodes[i - 1],
             nodes[i],
@@ -843,33 +827,11 @@ pub fn step_info(r: &Response, yss: Option<f64>, stable: bool, opt: &StepOptions
             } else {
                 1.0 - band
             };
-            info.settling_time = Some(refine_crossing(r, &|t| norm(t) - side, a, b));
+            info.settling_time = Some(refine_crossing(&|t| norm(t) - side, a, b));
         }
     }
     // Peak (largest r) refined by golden section around the best node.
-    let (ip, _) = node_r
-        .iter()
-        .enumerate()
-        .fold(
-            (0, f64::NEG_INFINITY),
-            |acc, (i, &v)| if v > acc.1 { (i, v) } else { acc },
-        );
-    let mut tp = nodes[ip];
-    let mut rp = node_r[ip];
-    if ip > 0 && ip + 1 < nodes.len() {
-        let (mut a, mut b) = (nodes[ip - 1], nodes[ip + 1]);
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        for _ in 0..80 {
-            let c = b - g * (b - a);
-            let d = a + g * (b - a);
-            if norm(c) > norm(d) { b = d } else { a = c }
-        }
-        let tm = 0.5 * (a + b);
-        if norm(tm) > rp {
-            tp = tm;
-            rp = norm(tm);
-        }
-    }
+    let (tp, rp) = peak_near(nodes, &norm);
     info.peak_time = Some(tp);
     info.peak = Some(y0 + rp * mv);
     info.overshoot_pct = Some(100.0 * (rp - 1.0).max(0.0));
