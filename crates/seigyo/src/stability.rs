@@ -397,6 +397,78 @@ fn pade_candidates(q: &QuasiPoly, order: usize) -> Result<Vec<C64>> {
     acc.roots()
 }
 
+/// The rightmost characteristic roots of a family `q(s; p)` over a parameter grid (seed 002 §2: the roots of
+/// `s + exp(-L s) = 0` against `L`), and the parameter values where the spectral abscissa crosses zero.
+#[derive(Clone, Debug, Serialize)]
+pub struct RootStudy {
+    /// The parameter values, as given.
+    pub values: Vec<f64>,
+    /// For each value, the `count` rightmost roots (rightmost first).
+    pub roots: Vec<Vec<Root>>,
+    /// For each value, the spectral abscissa.
+    pub abscissa: Vec<f64>,
+    /// For each value, the verdict.
+    pub stable: Vec<bool>,
+    /// Parameter values where the verdict changes, refined by bisection on the spectral abscissa to a
+    /// relative `1e-10` of the grid spacing (between grid points whose verdicts differ).
+    pub boundaries: Vec<f64>,
+}
+
+/// The rightmost roots of `family(p)` for every `p` in `values` (increasing), with the stability boundaries
+/// refined between grid points where the verdict changes. The family is built by the caller (a parsed
+/// expression with the parameter substituted, say); each evaluation is one [`characteristic_roots`].
+pub fn root_study(
+    family: &dyn Fn(f64) -> Result<QuasiPoly>,
+    values: &[f64],
+    count: usize,
+) -> Result<RootStudy> {
+    if values.len() < 2 || values.len() > 2000 {
+        return Err(Error::InvalidInput(format!(
+            "a root study needs 2 to 2000 parameter values, got {}",
+            values.len()
+        )));
+    }
+    if values.iter().any(|v| !v.is_finite()) || values.windows(2).any(|w| !(w[1] > w[0])) {
+        return Err(Error::InvalidInput(
+            "the parameter values of a root study must be finite and increasing".into(),
+        ));
+    }
+    let mut study = RootStudy {
+        values: values.to_vec(),
+        roots: Vec::with_capacity(values.len()),
+        abscissa: Vec::with_capacity(values.len()),
+        stable: Vec::with_capacity(values.len()),
+        boundaries: Vec::new(),
+    };
+    for &p in values {
+        let r = characteristic_roots(&family(p)?, count)?;
+        study.roots.push(r.roots);
+        study.abscissa.push(r.spectral_abscissa);
+        study.stable.push(r.stable);
+    }
+    for k in 1..values.len() {
+        if study.stable[k] == study.stable[k - 1] {
+            continue;
+        }
+        // The verdict is `abscissa < 0`; bisect on it (the abscissa of a retarded family is continuous in
+        // the parameter; a neutral one may jump, and the bisection then finds the jump).
+        let (mut a, mut b) = (values[k - 1], values[k]);
+        let sa = study.stable[k - 1];
+        let tol = 1e-10 * (b - a);
+        while b - a > tol {
+            let m = 0.5 * (a + b);
+            let sm = characteristic_roots(&family(m)?, 1)?.stable;
+            if sm == sa {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        study.boundaries.push(0.5 * (a + b));
+    }
+    Ok(study)
+}
+
 /// The principal branch (`k = 0`) and the others of the Lambert W function, `W e^W = z`, for complex `z`:
 /// Halley's iteration from the asymptotic or branch-point series (Corless et al., Adv. Comput. Math. 5, 1996).
 pub fn lambert_w(k: i32, z: C64) -> C64 {

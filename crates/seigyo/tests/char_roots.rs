@@ -1,9 +1,9 @@
 //! Characteristic roots of delay systems against closed forms and an independent count.
 
-use seigyo::C64;
 use seigyo::expr::parse;
 use seigyo::freq::nyquist_stability;
 use seigyo::stability::{characteristic_roots, lambert_w};
+use seigyo::{C64, Poly};
 use std::f64::consts::PI;
 
 /// `s + K e^{-L s} = 0` has the roots `W_k(-K L)/L` over all branches `k` (Lambert W); the principal
@@ -195,4 +195,50 @@ fn verdict_agrees_with_nyquist_on_random_loops() {
         checked += 1;
     }
     assert!(checked > 120, "{checked}");
+}
+
+/// Seed 002 §2 against `L`: the roots of `s + e^{-Ls} = 0` are `W_k(-L)/L` (Lambert W). The study's
+/// rightmost roots match the branches 0 and -1 (a real pair for `L < 1/e`, then a complex pair), and its one
+/// stability boundary is `L = pi/2` to `1e-9`.
+#[test]
+fn root_study_of_s_plus_delayed_feedback_matches_lambert_w() {
+    use seigyo::delay::QuasiPoly;
+    use seigyo::stability::root_study;
+    let family = |l: f64| -> seigyo::Result<QuasiPoly> {
+        Ok(QuasiPoly::from_terms(vec![
+            (0.0, Poly::new(vec![1.0, 0.0])),
+            (l, Poly::new(vec![1.0])),
+        ]))
+    };
+    let values: Vec<f64> = (1..=30).map(|k| 0.1 * k as f64).collect();
+    let st = root_study(&family, &values, 2).unwrap();
+    assert_eq!(st.boundaries.len(), 1);
+    assert!(
+        (st.boundaries[0] - PI / 2.0).abs() < 1e-9,
+        "{:?}",
+        st.boundaries
+    );
+    for (i, &l) in values.iter().enumerate() {
+        let w0 = lambert_w(0, C64::new(-l, 0.0)) / l;
+        let wm = lambert_w(-1, C64::new(-l, 0.0)) / l;
+        // near L = 1/e the two real roots merge (a double root: accurate to ~sqrt(eps))
+        let tol = if (l - (-1.0f64).exp()).abs() < 0.05 {
+            1e-6
+        } else {
+            1e-9
+        };
+        let r: Vec<C64> = st.roots[i].iter().map(|z| C64::new(z.re, z.im)).collect();
+        // the pair {W_0, W_-1} (real for L < 1/e) or {W_0, conj W_0}, in either order
+        let second = if l < (-1.0f64).exp() { wm } else { w0.conj() };
+        let near = |a: C64, b: C64| (a - b).norm() < tol * (1.0 + b.norm());
+        assert!(
+            (near(r[0], w0) && near(r[1], second)) || (near(r[0], second) && near(r[1], w0)),
+            "L={l}: {:?} vs {w0}, {second}",
+            &r[..2]
+        );
+        assert!((st.abscissa[i] - w0.re).abs() < tol * (1.0 + w0.norm()));
+        assert_eq!(st.stable[i], l < PI / 2.0);
+    }
+    assert!(root_study(&family, &[1.0], 2).is_err());
+    assert!(root_study(&family, &[1.0, 0.5], 2).is_err());
 }

@@ -332,3 +332,63 @@ fn nyquist_with_internal_delay_in_the_open_loop() {
         assert_eq!(ny.stable, stable, "k={k}");
     }
 }
+
+/// Seed 002 eq. (12)-(16): `s + a + K e^{-s} = 0` is stable exactly for `-a < K < sqrt(y1^2 + a^2)`
+/// (`y1` as above); the lower end is the real root crossing at `s = 0`. For the unstable plant
+/// `e^{-s}/(s - a)`, `0 < a < 1`, the interval is `a < K < w/sin w` with `tan w = w/a` in `(0, pi/2)`;
+/// for `a >= 1` no gain stabilises it. For `e^{-s}/s` it is `(0, pi/2)`. Each end is checked by the
+/// characteristic roots just inside and outside.
+#[test]
+fn stable_gains_of_first_order_plus_delay_match_the_closed_forms() {
+    use seigyo::freq::stable_gains;
+    use seigyo::stability::characteristic_roots;
+    let check_ends = |e: &str, lo: f64, hi: f64| {
+        for (k, st) in [
+            (lo + 1e-6 * lo.abs().max(1.0), true),
+            (lo - 1e-6 * lo.abs().max(1.0), false),
+            (hi * (1.0 - 1e-6), true),
+            (hi * (1.0 + 1e-6), false),
+        ] {
+            let g = parse(&format!("feedback({k}*{e})")).unwrap();
+            assert_eq!(
+                characteristic_roots(g.den(), 3).unwrap().stable,
+                st,
+                "{e}, K = {k}"
+            );
+        }
+    };
+    for a in [0.25, 1.0, 2.0, 5.0] {
+        let y1 = root(|y| a * y.sin() + y * y.cos(), PI / 2.0, PI);
+        let hi = (y1 * y1 + a * a).sqrt();
+        let e = format!("exp(-s)/(s+{a})");
+        let sg = stable_gains(&parse(&e).unwrap()).unwrap();
+        assert_eq!(sg.intervals.len(), 1, "a={a}: {:?}", sg.intervals);
+        let [l, h] = sg.intervals[0];
+        assert!((l + a).abs() < 1e-10 * a, "a={a}: {l}");
+        assert!((h - hi).abs() < 1e-10 * hi, "a={a}: {h} vs {hi}");
+        check_ends(&e, -a, hi);
+    }
+    for a in [0.2, 0.5, 0.9] {
+        let w = root(|w| a * w.sin() - w * w.cos(), 1e-9, PI / 2.0 - 1e-12);
+        let hi = w / w.sin();
+        let e = format!("exp(-s)/(s-{a})");
+        let sg = stable_gains(&parse(&e).unwrap()).unwrap();
+        assert_eq!(sg.intervals.len(), 1, "a={a}: {:?}", sg.intervals);
+        let [l, h] = sg.intervals[0];
+        assert!((l - a).abs() < 1e-10, "a={a}: {l}");
+        assert!((h - hi).abs() < 1e-9 * hi, "a={a}: {h} vs {hi}");
+        check_ends(&e, a, hi);
+    }
+    assert!(
+        stable_gains(&parse("exp(-s)/(s-1.5)").unwrap())
+            .unwrap()
+            .intervals
+            .is_empty()
+    );
+    let sg = stable_gains(&parse("exp(-s)/s").unwrap()).unwrap();
+    assert_eq!(sg.intervals.len(), 1, "{:?}", sg.intervals);
+    assert!(sg.intervals[0][0] == 0.0 && (sg.intervals[0][1] - PI / 2.0).abs() < 1e-12);
+    // without a delay: 1/(s+1) is stable for every K > -1
+    let sg = stable_gains(&parse("1/(s+1)").unwrap()).unwrap();
+    assert_eq!(sg.intervals, vec![[-1.0, f64::INFINITY]]);
+}

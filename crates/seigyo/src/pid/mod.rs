@@ -8,6 +8,7 @@
 use serde::Serialize;
 
 mod analysis;
+pub mod digital;
 mod kitamori;
 mod optimize;
 mod placement;
