@@ -32,7 +32,12 @@ use seigyo::{Poly, Tf};
 #[serde(deny_unknown_fields)]
 struct File {
     title: Option<String>,
+    /// Text (Markdown paragraphs) printed under the title.
+    notes: Option<String>,
     plant: PlantSpec,
+    analysis: Option<AnalysisSpec>,
+    /// Specifications: checked on every design, and the constraints of `rule = "spec"`.
+    spec: Option<SpecFile>,
     #[serde(default)]
     design: Vec<DesignSpec>,
     #[serde(default)]
@@ -45,11 +50,66 @@ struct PlantSpec {
     expr: String,
 }
 
+/// How the step metrics are defined (conventions.md: `stepinfo`).
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct AnalysisSpec {
+    /// Settling band (fraction of the step), default 0.02; the seeds use 0.05.
+    settling_band: Option<f64>,
+    /// Rise-time thresholds, default `[0.1, 0.9]`.
+    rise: Option<[f64; 2]>,
+    /// How many closed-loop roots are listed per design (default 6).
+    roots: Option<usize>,
+}
+
+#[derive(Debug, Deserialize, Default, Clone)]
+#[serde(deny_unknown_fields)]
+struct SpecFile {
+    overshoot_pct: Option<f64>,
+    rise_time: Option<f64>,
+    settling_time: Option<f64>,
+    pm_deg: Option<f64>,
+    gm_db: Option<f64>,
+    ms: Option<f64>,
+    u_max: Option<f64>,
+}
+
+impl SpecFile {
+    fn core(&self) -> seigyo::pid::Spec {
+        seigyo::pid::Spec {
+            overshoot_pct: self.overshoot_pct,
+            rise_time: self.rise_time,
+            settling_time: self.settling_time,
+            pm_deg: self.pm_deg,
+            gm_db: self.gm_db,
+            ms: self.ms,
+            u_max: self.u_max,
+        }
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DesignSpec {
     name: String,
     method: String,
+    /// This design's plant, when it is not `[plant]` (a mismatched or perturbed plant).
+    plant: Option<String>,
+    /// What the seed (or an experiment) observed with this design, printed beside the prediction.
+    observed: Option<String>,
+    // tune: rule options
+    alpha: Option<Vec<f64>>,
+    criterion: Option<String>,
+    input: Option<String>,
+    uncertain: Option<BTreeMap<String, [f64; 2]>>,
+    wc_rad_s: Option<f64>,
+    pm_deg: Option<f64>,
+    lambda: Option<f64>,
+    tau_c: Option<f64>,
+    n: Option<f64>,
+    fit: Option<String>,
+    chr_response: Option<String>,
+    chr_overshoot: Option<u32>,
     // pole placement
     placement: Option<String>,
     pole_hz: Option<f64>,
@@ -87,11 +147,37 @@ struct PlotSpec {
     file: String,
     designs: Option<Vec<String>>,
     placement: Option<String>,
+    /// Title (default: from the kind and the plant).
+    title: Option<String>,
+    /// Simulation horizon (s) of step, disturbance and digital plots.
+    horizon: Option<f64>,
+    // roots: a characteristic quasi-polynomial in `s` and the parameter
+    characteristic: Option<String>,
+    /// The swept parameter's name (roots, gain-limits).
+    parameter: Option<String>,
+    /// Its range `[lo, hi]`.
+    range: Option<[f64; 2]>,
+    /// Grid points over the range (default 60).
+    points: Option<usize>,
+    /// Roots plotted per value (roots; default 4).
+    count: Option<usize>,
+    /// gain-limits: the plant with the parameter (default the `[plant]` expression).
+    expr: Option<String>,
+    // digital: sample time, output limits, a unit input disturbance from this time (s)
+    ts: Option<f64>,
+    limits: Option<[f64; 2]>,
+    disturbance_at: Option<f64>,
 }
 
 /// A designed controller with its loops (delay exact).
 struct Designed {
     name: String,
+    /// The plant this design was made for and is analysed on.
+    plant: Tf,
+    /// A PID design's controller (for digital plots).
+    pid: Option<(seigyo::pid::Pid, seigyo::pid::Structure)>,
+    /// A Smith predictor design (for mismatch plots).
+    smith: Option<seigyo::smith::SmithPredictor>,
     /// The loop for margins and Bode/Nyquist plots.
     open_loop: Tf,
     /// Reference to output.
@@ -124,7 +210,38 @@ fn structure(d: &DesignSpec) -> Result<seigyo::pid::Structure, String> {
     })
 }
 
-fn design_one(g: &Tf, d: &DesignSpec) -> Result<Designed, String> {
+/// What every design shares: the step definitions, the specification, the plant's expression.
+struct Ctx<'a> {
+    step: seigyo::time::StepOptions,
+    spec: Option<&'a SpecFile>,
+    roots: usize,
+    plant_expr: &'a str,
+}
+
+fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String> {
+    let plant_expr = d.plant.as_deref().unwrap_or(ctx.plant_expr);
+    let g_own;
+    let g = match (&d.plant, &d.uncertain) {
+        // an uncertain plant: its nominal member (the midpoints)
+        (_, Some(u)) => {
+            let specs: Vec<String> = u
+                .iter()
+                .map(|(k, [lo, hi])| format!("{k}={lo}:{hi}"))
+                .collect();
+            g_own = crate::uncertain_plants(plant_expr, &specs)
+                .map_err(|f| format!("design '{}': {}", d.name, f.message))?
+                .swap_remove(0);
+            &g_own
+        }
+        (Some(x), None) => {
+            g_own =
+                seigyo::expr::parse(x).map_err(|e| format!("design '{}': plant: {e}", d.name))?;
+            &g_own
+        }
+        (None, None) => g0,
+    };
+    let mut pid_of: Option<(seigyo::pid::Pid, seigyo::pid::Structure)> = None;
+    let mut smith_of: Option<seigyo::smith::SmithPredictor> = None;
     let need = |x: Option<f64>, key: &str| -> Result<f64, String> {
         x.ok_or_else(|| {
             err(format!(
@@ -164,11 +281,24 @@ fn design_one(g: &Tf, d: &DesignSpec) -> Result<Designed, String> {
                 ),
                 _ => c0.to_string(),
             };
+            // a controller pole in the right half-plane (tau_d < 0) matters once an actuator saturates
+            let rhp: Vec<f64> = c0
+                .den()
+                .as_poly()
+                .map(|p| p.roots())
+                .transpose()
+                .map_err(e)?
+                .unwrap_or_default()
+                .iter()
+                .filter(|z| z.re > 0.0)
+                .map(|z| z.re)
+                .collect();
             (
                 l,
                 r,
                 dist,
-                json!({"kp": pp.kp, "ki": pp.ki, "kd": pp.kd, "tau_d": pp.tau_d, "pole_hz": hz}),
+                json!({"kp": pp.kp, "ki": pp.ki, "kd": pp.kd, "tau_d": pp.tau_d, "pole_hz": hz,
+                    "controller_rhp_poles": rhp}),
                 shown,
             )
         }
@@ -182,6 +312,7 @@ fn design_one(g: &Tf, d: &DesignSpec) -> Result<Designed, String> {
             .map_err(e)?;
             let st = structure(d)?;
             let lp = seigyo::pid::loops(g, &p, st).map_err(e)?;
+            pid_of = Some((p.clone(), st));
             let sname = d.structure.as_deref().unwrap_or("pid");
             (
                 lp.open_loop,
@@ -200,7 +331,8 @@ fn design_one(g: &Tf, d: &DesignSpec) -> Result<Designed, String> {
                 .rule
                 .as_deref()
                 .ok_or_else(|| err(format!("design '{}': method tune needs `rule`", d.name)))?;
-            let fit = seigyo::fit::FitMethod::Step;
+            let fit =
+                seigyo::fit::FitMethod::parse(d.fit.as_deref().unwrap_or("step")).map_err(e)?;
             use seigyo::pid::Rule;
             let t = match rule {
                 "zn-ultimate" => seigyo::pid::zn_ultimate(g, form),
@@ -208,11 +340,109 @@ fn design_one(g: &Tf, d: &DesignSpec) -> Result<Designed, String> {
                 "takahashi" => seigyo::pid::rule(g, Rule::Takahashi, form, fit),
                 "cohen-coon" => seigyo::pid::rule(g, Rule::CohenCoon, form, fit),
                 "amigo" => seigyo::pid::rule(g, Rule::Amigo, form, fit),
-                "simc" => seigyo::pid::rule(g, Rule::Simc { tau_c: None }, form, fit),
-                "imc" => seigyo::pid::rule(g, Rule::Imc { lambda: None }, form, fit),
+                "simc" => seigyo::pid::rule(g, Rule::Simc { tau_c: d.tau_c }, form, fit),
+                "imc" => seigyo::pid::rule(g, Rule::Imc { lambda: d.lambda }, form, fit),
+                "chr" => {
+                    let setpoint = match d.chr_response.as_deref().unwrap_or("setpoint") {
+                        "setpoint" => true,
+                        "load" => false,
+                        o => {
+                            return Err(format!(
+                                "design '{}': chr_response must be setpoint or load, got '{o}'",
+                                d.name
+                            ));
+                        }
+                    };
+                    let overshoot_20 = match d.chr_overshoot.unwrap_or(0) {
+                        0 => false,
+                        20 => true,
+                        o => {
+                            return Err(format!(
+                                "design '{}': chr_overshoot must be 0 or 20, got {o}",
+                                d.name
+                            ));
+                        }
+                    };
+                    seigyo::pid::rule(
+                        g,
+                        Rule::Chr {
+                            setpoint,
+                            overshoot_20,
+                        },
+                        form,
+                        fit,
+                    )
+                }
+                "kitamori" => {
+                    let alpha = match &d.alpha {
+                        None => None,
+                        Some(v) if v.len() == 4 && v.iter().all(|x| x.is_finite() && *x > 0.0) => {
+                            Some([v[0], v[1], v[2], v[3]])
+                        }
+                        Some(v) => {
+                            return Err(format!(
+                                "design '{}': alpha needs four positive coefficients, got {v:?}",
+                                d.name
+                            ));
+                        }
+                    };
+                    seigyo::pid::kitamori(g, structure(d)?, d.tau, alpha)
+                }
+                "loopshape" => {
+                    let wc = need(d.wc_rad_s, "wc_rad_s")?;
+                    let pm = need(d.pm_deg, "pm_deg")?;
+                    seigyo::pid::loopshape(g, form, wc, pm, d.n)
+                }
+                "optimal" | "spec" => {
+                    let specs: Vec<String> = d
+                        .uncertain
+                        .iter()
+                        .flatten()
+                        .map(|(k, [lo, hi])| format!("{k}={lo}:{hi}"))
+                        .collect();
+                    let plants = crate::uncertain_plants(plant_expr, &specs)
+                        .map_err(|f| format!("design '{}': {}", d.name, f.message))?;
+                    let input = match d.input.as_deref().unwrap_or("reference") {
+                        "reference" => seigyo::pid::StepInput::Reference,
+                        "disturbance" => seigyo::pid::StepInput::Disturbance,
+                        o => {
+                            return Err(format!(
+                                "design '{}': input must be reference or disturbance, got '{o}'",
+                                d.name
+                            ));
+                        }
+                    };
+                    let spec = if rule == "spec" {
+                        let sp = ctx.spec.map(|x| x.core()).unwrap_or_default();
+                        if sp.is_empty() {
+                            return Err(format!(
+                                "design '{}': rule spec needs a [spec] table with at least one bound",
+                                d.name
+                            ));
+                        }
+                        sp
+                    } else {
+                        seigyo::pid::Spec::default()
+                    };
+                    let p = seigyo::pid::Problem {
+                        plants: &plants,
+                        form,
+                        structure: structure(d)?,
+                        n: d.n,
+                        criterion: seigyo::pid::Criterion::parse(
+                            d.criterion.as_deref().unwrap_or("iae"),
+                        )
+                        .map_err(e)?,
+                        input,
+                        spec,
+                        step: ctx.step,
+                        horizon: None,
+                    };
+                    seigyo::pid::optimize(&p)
+                }
                 other => {
                     return Err(err(format!(
-                        "design '{}': unknown rule '{other}' (zn-ultimate, zn-step, takahashi, cohen-coon, amigo, simc, imc)",
+                        "design '{}': unknown rule '{other}' (zn-ultimate, zn-step, takahashi, cohen-coon, chr, amigo, simc, imc, kitamori, loopshape, optimal, spec)",
                         d.name
                     )));
                 }
@@ -224,11 +454,14 @@ fn design_one(g: &Tf, d: &DesignSpec) -> Result<Designed, String> {
                 t.structure
             };
             let lp = seigyo::pid::loops(g, &t.pid, st).map_err(e)?;
+            pid_of = Some((t.pid.clone(), st));
             (
                 lp.open_loop,
                 lp.reference,
                 lp.disturbance,
-                json!({"kp": t.pid.kp, "ki": t.pid.ki, "kd": t.pid.kd, "method": t.method}),
+                json!({"kp": t.pid.kp, "ki": t.pid.ki, "kd": t.pid.kd, "tf": t.pid.tf, "method": t.method,
+                    "structure": structure_name(st), "model": t.model, "optimization": t.optimization,
+                    "warnings": t.warnings}),
                 format!("kp {:.4}, ki {:.4}, kd {:.4}", t.pid.kp, t.pid.ki, t.pid.kd),
             )
         }
@@ -311,6 +544,7 @@ fn design_one(g: &Tf, d: &DesignSpec) -> Result<Designed, String> {
             };
             let lp = seigyo::smith::loops(g, &sp).map_err(e)?;
             let mm = seigyo::smith::mismatch(&sp).map_err(e)?;
+            smith_of = Some(sp.clone());
             (
                 lp.open_loop,
                 lp.reference,
@@ -329,33 +563,92 @@ fn design_one(g: &Tf, d: &DesignSpec) -> Result<Designed, String> {
         }
     };
     let m = seigyo::freq::margins(&open_loop).map_err(e)?;
-    let stable = seigyo::stability::characteristic_roots(reference.den(), 3)
-        .map(|r| r.stable)
-        .unwrap_or(false);
-    let st = seigyo::time::step_analysis(
-        &reference,
-        None,
-        1000,
-        &seigyo::time::StepOptions::default(),
-    );
+    let roots = seigyo::stability::characteristic_roots(reference.den(), ctx.roots).map_err(e)?;
+    let stable = roots.stable;
+    let st = seigyo::time::step_analysis(&reference, None, 1000, &ctx.step);
     let mut j = json!({
         "name": d.name, "method": d.method, "controller": shown,
+        "plant": g.to_string(),
         "closed_loop_stable": stable,
         "gain_margin_db": m.gain_margin_db, "phase_margin_deg": m.phase_margin_deg,
         "delay_margin_s": if stable { m.delay_margin_s } else { Some(0.0) },
+        "roots": roots.roots.iter().map(|r| json!([r.re, r.im])).collect::<Vec<_>>(),
+        "spectral_abscissa": roots.spectral_abscissa,
         "design": extra,
     });
+    if let Some(o) = &d.observed {
+        j["observed"] = json!(o);
+    }
     match &st {
         Ok(a) => j["step"] = serde_json::to_value(&a.info).unwrap_or(Value::Null),
         Err(x) => j["step_error"] = json!(x.to_string()),
     }
+    if let Some(sp) = ctx.spec {
+        j["spec"] = spec_rows(sp, &j, &open_loop, stable).map_err(e)?;
+    }
     Ok(Designed {
         name: d.name.clone(),
+        plant: g.clone(),
+        pid: pid_of,
+        smith: smith_of,
         open_loop,
         reference,
         disturbance,
         json: j,
     })
+}
+
+/// The specification checked on a design's computed figures: `[{name, limit, value, met}]`.
+fn spec_rows(sp: &SpecFile, j: &Value, l: &Tf, stable: bool) -> Result<Value, seigyo::Error> {
+    let step = |k: &str| j["step"][k].as_f64();
+    let mut rows = Vec::new();
+    let mut push = |name: &str, limit: Option<f64>, value: Option<f64>, upper: bool| {
+        if let Some(lim) = limit {
+            let met = stable
+                && match value {
+                    Some(v) => {
+                        if upper {
+                            v <= lim
+                        } else {
+                            v >= lim
+                        }
+                    }
+                    // an infinite margin meets a lower bound; a missing step metric meets nothing
+                    None => !upper,
+                };
+            rows.push(json!({"name": name, "limit": lim, "value": value, "met": met}));
+        }
+    };
+    push(
+        "overshoot_pct",
+        sp.overshoot_pct,
+        step("overshoot_pct"),
+        true,
+    );
+    push("rise_time", sp.rise_time, step("rise_time"), true);
+    push(
+        "settling_time",
+        sp.settling_time,
+        step("settling_time"),
+        true,
+    );
+    push("pm_deg", sp.pm_deg, j["phase_margin_deg"].as_f64(), false);
+    push("gm_db", sp.gm_db, j["gain_margin_db"].as_f64(), false);
+    if sp.ms.is_some() {
+        let ms = seigyo::freq::sensitivity(l, None)?.ms;
+        push("ms", sp.ms, Some(ms), true);
+    }
+    Ok(json!(rows))
+}
+
+fn structure_name(s: seigyo::pid::Structure) -> &'static str {
+    use seigyo::pid::Structure;
+    match s {
+        Structure::Pid => "pid",
+        Structure::PiD => "pi-d",
+        Structure::IPd => "i-pd",
+        Structure::TwoDof { .. } => "2dof",
+    }
 }
 
 /// Runs a design file; returns the results and a one-line summary, or an error naming the problem.
@@ -367,6 +660,46 @@ pub fn run(path: &Path, out: &Path) -> Result<(Value, String), (u8, String)> {
         .map_err(|x| (2, format!("{}: [plant] expr: {x}", path.display())))?;
     std::fs::create_dir_all(out)
         .map_err(|x| (2, format!("cannot create {}: {x}", out.display())))?;
+    let an = f.analysis.unwrap_or_default();
+    let band = an.settling_band.unwrap_or(0.02);
+    let rise = an.rise.unwrap_or([0.1, 0.9]);
+    if !(band > 0.0 && band < 1.0) {
+        return Err((
+            2,
+            format!(
+                "{}: [analysis] settling_band must be in (0, 1), got {band}",
+                path.display()
+            ),
+        ));
+    }
+    if !(rise[0] >= 0.0 && rise[0] < rise[1] && rise[1] <= 1.0) {
+        return Err((
+            2,
+            format!(
+                "{}: [analysis] rise must be [lo, hi] with 0 <= lo < hi <= 1, got {rise:?}",
+                path.display()
+            ),
+        ));
+    }
+    let roots = an.roots.unwrap_or(6);
+    if !(1..=50).contains(&roots) {
+        return Err((
+            2,
+            format!(
+                "{}: [analysis] roots must be 1 to 50, got {roots}",
+                path.display()
+            ),
+        ));
+    }
+    let ctx = Ctx {
+        step: seigyo::time::StepOptions {
+            settling_band: band,
+            rise: (rise[0], rise[1]),
+        },
+        spec: f.spec.as_ref(),
+        roots,
+        plant_expr: &f.plant.expr,
+    };
     let mut designs = Vec::new();
     let mut names = BTreeMap::new();
     for d in &f.design {
@@ -376,7 +709,7 @@ pub fn run(path: &Path, out: &Path) -> Result<(Value, String), (u8, String)> {
                 format!("{}: two designs are named '{}'", path.display(), d.name),
             ));
         }
-        designs.push(design_one(&g, d).map_err(|x| (1, format!("{}: {x}", path.display())))?);
+        designs.push(design_one(&g, d, &ctx).map_err(|x| (1, format!("{}: {x}", path.display())))?);
     }
     let title = f
         .title
@@ -413,7 +746,7 @@ pub fn run(path: &Path, out: &Path) -> Result<(Value, String), (u8, String)> {
                 })
                 .collect::<Result<_, _>>()?,
         };
-        let (fig, data) = figure(&g, &p.kind, p, &chosen)
+        let (fig, data) = figure(&g, &f.plant.expr, &ctx, p, &chosen)
             .map_err(|x| (1, format!("{}: plot '{}': {x}", path.display(), p.file)))?;
         let svg =
             seigyo_plot::render_svg(&fig).map_err(|x| (1, format!("plot '{}': {x}", p.file)))?;
@@ -444,100 +777,305 @@ pub fn run(path: &Path, out: &Path) -> Result<(Value, String), (u8, String)> {
         "results.json",
         &serde_json::to_string_pretty(&results).unwrap_or_default(),
     )?;
-    let table = |md: bool| -> String {
-        let mut s = String::new();
-        if md {
-            s += "| design | controller | stable | GM (dB) | PM (deg) | rise (s) | settling (s) | overshoot (%) |\n|---|---|---|---|---|---|---|---|\n";
-        }
-        for d in &designs {
-            let j = &d.json;
-            let f = |v: &Value| {
-                v.as_f64()
-                    .map(|x| format!("{x:.4}"))
-                    .unwrap_or_else(|| "inf".into())
-            };
-            let st = |k: &str| {
-                j["step"][k]
-                    .as_f64()
-                    .map(|x| format!("{x:.4}"))
-                    .unwrap_or_else(|| "-".into())
-            };
-            let row = [
-                d.name.clone(),
-                j["controller"].as_str().unwrap_or("").to_string(),
-                j["closed_loop_stable"].to_string(),
-                f(&j["gain_margin_db"]),
-                f(&j["phase_margin_deg"]),
-                st("rise_time"),
-                st("settling_time"),
-                st("overshoot_pct"),
-            ];
-            if md {
-                s += &format!("| {} |\n", row.join(" | "));
-            } else {
-                s += &format!(
-                    "<tr>{}</tr>\n",
-                    row.iter()
-                        .map(|c| format!("<td>{}</td>", html_escape(c)))
-                        .collect::<String>()
-                );
-            }
-        }
-        s
+    // The report: one list of tables and paragraphs, written as Markdown and as HTML.
+    let num = |v: &Value| {
+        v.as_f64()
+            .map(|x| format!("{x:.4}"))
+            .unwrap_or_else(|| "inf".into())
     };
-    let mut md = format!(
-        "# {title}\n\nPlant: `{g}` (delays exact in every analysis).\n\n{}\n",
-        table(true)
-    );
+    let mut blocks: Vec<Block> = Vec::new();
+    if let Some(n) = &f.notes {
+        for para in n.split("\n\n").map(str::trim).filter(|p| !p.is_empty()) {
+            blocks.push(Block::Para(para.to_string()));
+        }
+    }
+    let mut rows = Vec::new();
     for d in &designs {
-        if let Some(rows) = d.json["design"]["comparison"].as_array() {
-            md += &format!(
-                "\nCDM against the LQ servo with the same tau ('{}', seed 003 Table 7):\n\n| design | deg Ac, Bc | GM (dB) | PM (deg) | rise (s) | overshoot (%) | roll-off |\n|---|---|---|---|---|---|---|\n",
-                d.name
-            );
-            for r in rows {
-                let f = |v: &Value| {
-                    v.as_f64()
-                        .map(|x| format!("{x:.4}"))
-                        .unwrap_or_else(|| "inf".into())
+        let j = &d.json;
+        let st = |k: &str| {
+            j["step"][k]
+                .as_f64()
+                .map(|x| format!("{x:.4}"))
+                .unwrap_or_else(|| "-".into())
+        };
+        let mut row = vec![
+            d.name.clone(),
+            j["controller"].as_str().unwrap_or("").to_string(),
+            if j["closed_loop_stable"] == true {
+                "yes".into()
+            } else {
+                "NO".into()
+            },
+            num(&j["gain_margin_db"]),
+            num(&j["phase_margin_deg"]),
+            st("rise_time"),
+            st("settling_time"),
+            st("overshoot_pct"),
+        ];
+        if let Some(sp) = j["spec"].as_array() {
+            let failed: Vec<&str> = sp
+                .iter()
+                .filter(|r| r["met"] != true)
+                .filter_map(|r| r["name"].as_str())
+                .collect();
+            row.push(if failed.is_empty() {
+                "all met".into()
+            } else {
+                format!("not met: {}", failed.join(", "))
+            });
+        }
+        rows.push(row);
+    }
+    let mut head: Vec<String> = [
+        "design",
+        "controller",
+        "stable",
+        "GM (dB)",
+        "PM (deg)",
+        "rise (s)",
+        "settling (s)",
+        "overshoot (%)",
+    ]
+    .iter()
+    .map(|x| x.to_string())
+    .collect();
+    if f.spec.is_some() {
+        head.push("specification".into());
+    }
+    blocks.push(Block::Table(head, rows));
+    if let Some(sp) = &f.spec {
+        let mut items = Vec::new();
+        let mut add = |n: &str, v: Option<f64>, unit: &str| {
+            if let Some(v) = v {
+                items.push(format!("{n} {v}{unit}"));
+            }
+        };
+        add("overshoot <=", sp.overshoot_pct, " %");
+        add("rise time <=", sp.rise_time, " s");
+        add("settling time <=", sp.settling_time, " s");
+        add("phase margin >=", sp.pm_deg, " deg");
+        add("gain margin >=", sp.gm_db, " dB");
+        add("Ms <=", sp.ms, "");
+        add("|u| <=", sp.u_max, " (rule spec only)");
+        blocks.push(Block::Para(format!(
+            "Specification: {} (rise {}-{} %, settling band {} %).",
+            items.join(", "),
+            100.0 * ctx.step.rise.0,
+            100.0 * ctx.step.rise.1,
+            100.0 * ctx.step.settling_band
+        )));
+    }
+    let observed: Vec<Vec<String>> = designs
+        .iter()
+        .filter_map(|d| {
+            d.json["observed"].as_str().map(|o| {
+                let j = &d.json;
+                let predicted = if j["closed_loop_stable"] == true {
+                    format!(
+                        "stable; overshoot {} %, settling {} s, delay margin {} s",
+                        j["step"]["overshoot_pct"]
+                            .as_f64()
+                            .map_or("-".into(), |x| format!("{x:.1}")),
+                        j["step"]["settling_time"]
+                            .as_f64()
+                            .map_or("never".into(), |x| format!("{x:.4}")),
+                        num(&j["delay_margin_s"])
+                    )
+                } else {
+                    format!(
+                        "UNSTABLE: rightmost root {:.1} 1/s",
+                        j["spectral_abscissa"].as_f64().unwrap_or(f64::NAN)
+                    )
                 };
-                md += &format!(
-                    "| {} | {} | {} | {} | {} | {} | (1/s)^{} x {} |\n",
-                    r["design"].as_str().unwrap_or(""),
-                    r["controller_degrees"],
-                    f(&r["gm_db"]),
-                    f(&r["pm_deg"]),
-                    f(&r["step"]["rise_time"]),
-                    f(&r["step"]["overshoot_pct"]),
-                    r["rolloff_order"],
-                    f(&r["rolloff_rad_s"])
-                );
+                let mut predicted = predicted;
+                if let Some(p) = j["design"]["controller_rhp_poles"].as_array().filter(|p| !p.is_empty()) {
+                    predicted += &format!(
+                        "; the controller is unstable (pole at +{} 1/s): with a saturating actuator the loop opens and that mode runs away",
+                        p.iter().filter_map(|x| x.as_f64()).map(|x| format!("{x:.1}")).collect::<Vec<_>>().join(", +")
+                    );
+                }
+                vec![d.name.clone(), o.to_string(), predicted]
+            })
+        })
+        .collect();
+    if !observed.is_empty() {
+        blocks.push(Block::Heading("Observed against predicted".into()));
+        blocks.push(Block::Table(
+            vec![
+                "design".into(),
+                "observed (seed)".into(),
+                "predicted by the linear model, exact delay".into(),
+            ],
+            observed,
+        ));
+    }
+    for d in &designs {
+        if let Some(cmp) = d.json["design"]["comparison"].as_array() {
+            blocks.push(Block::Heading(format!(
+                "CDM against the LQ servo with the same tau ('{}', seed 003 Table 7)",
+                d.name
+            )));
+            let rows = cmp
+                .iter()
+                .map(|r| {
+                    vec![
+                        r["design"].as_str().unwrap_or("").to_string(),
+                        r["controller_degrees"].to_string(),
+                        num(&r["gm_db"]),
+                        num(&r["pm_deg"]),
+                        num(&r["step"]["rise_time"]),
+                        num(&r["step"]["overshoot_pct"]),
+                        format!(
+                            "(1/s)^{} x {}",
+                            r["rolloff_order"],
+                            num(&r["rolloff_rad_s"])
+                        ),
+                    ]
+                })
+                .collect();
+            blocks.push(Block::Table(
+                [
+                    "design",
+                    "deg Ac, Bc",
+                    "GM (dB)",
+                    "PM (deg)",
+                    "rise (s)",
+                    "overshoot (%)",
+                    "roll-off",
+                ]
+                .iter()
+                .map(|x| x.to_string())
+                .collect(),
+                rows,
+            ));
+        }
+        if let Some(o) = d.json["design"]["optimization"].as_object() {
+            if let Some(cs) = o
+                .get("constraints")
+                .and_then(|c| c.as_array())
+                .filter(|c| c.len() > 1)
+            {
+                blocks.push(Block::Heading(format!(
+                    "'{}': constraints on the worst of {} plant(s)",
+                    d.name, o["plants"]
+                )));
+                let rows = cs
+                    .iter()
+                    .map(|c| {
+                        vec![
+                            c["name"].as_str().unwrap_or("").to_string(),
+                            num(&c["limit"]),
+                            num(&c["value"]),
+                            if c["met"] == true { "met" } else { "VIOLATED" }.to_string(),
+                        ]
+                    })
+                    .collect();
+                blocks.push(Block::Table(
+                    vec![
+                        "constraint".into(),
+                        "limit".into(),
+                        "value".into(),
+                        "".into(),
+                    ],
+                    rows,
+                ));
             }
         }
     }
     for sw in &sweeps {
-        md += &format!(
-            "\nPole-placement sweep ({}): all gains positive for pole frequencies in {} Hz; asymptote at {} Hz.\n",
-            sw["placement"].as_str().unwrap_or(""),
-            sw["admissible_hz"],
-            sw["asymptote_hz"]
-        );
+        let text = match sw["kind"].as_str() {
+            Some("sweep") => format!(
+                "Pole-placement sweep ({}): all gains positive for pole frequencies in {} Hz; asymptote at {} Hz.",
+                sw["placement"].as_str().unwrap_or(""),
+                short(&sw["admissible_hz"]),
+                short(&sw["asymptote_hz"])
+            ),
+            Some("roots") => format!(
+                "Roots of {} = 0: the stability verdict changes at {} = {}.",
+                sw["characteristic"].as_str().unwrap_or(""),
+                sw["parameter"].as_str().unwrap_or(""),
+                short(&sw["stability_boundaries"])
+            ),
+            Some("gain-limits") => format!(
+                "Stabilising P gains of {} against {}: see {} (the intervals are in results.json).",
+                sw["plant"].as_str().unwrap_or(""),
+                sw["parameter"].as_str().unwrap_or(""),
+                sw["file"].as_str().unwrap_or("")
+            ),
+            Some("digital") => format!(
+                "Digital PID '{}' at T = {} s: {}.",
+                sw["design"].as_str().unwrap_or(""),
+                sw["ts"],
+                sw["algorithms"]
+                    .as_array()
+                    .map(|a| a
+                        .iter()
+                        .map(|r| format!(
+                            "{} algorithm peak {}, {} saturated samples",
+                            r["algorithm"].as_str().unwrap_or(""),
+                            num(&r["peak"]),
+                            r["saturated_samples"]
+                        ))
+                        .collect::<Vec<_>>()
+                        .join("; "))
+                    .unwrap_or_default()
+            ),
+            _ => continue,
+        };
+        blocks.push(Block::Para(text));
     }
-    for (file, kind, _) in &figures {
-        md += &format!("\n![{kind}]({file})\n");
-    }
-    write("report.md", &md)?;
+    let plant_line = format!("Plant: `{g}` (delays exact in every analysis).");
+    let mut md = format!("# {title}\n\n{plant_line}\n\n");
     let mut html = format!(
-        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{t}</title><style>body{{font-family:sans-serif;max-width:1000px;margin:auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:4px 8px}}</style></head><body>\n<h1>{t}</h1>\n<p>Plant: <code>{p}</code> (delays exact in every analysis).</p>\n<table><tr><th>design</th><th>controller</th><th>stable</th><th>GM (dB)</th><th>PM (deg)</th><th>rise (s)</th><th>settling (s)</th><th>overshoot (%)</th></tr>\n{rows}</table>\n",
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{t}</title><style>body{{font-family:sans-serif;max-width:1000px;margin:auto;color:#222}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:4px 8px;text-align:left}}th{{background:#f3f3f3}}figure{{margin:1em 0}}</style></head><body>\n<h1>{t}</h1>\n<p>Plant: <code>{p}</code> (delays exact in every analysis).</p>\n",
         t = html_escape(&title),
         p = html_escape(&g.to_string()),
-        rows = table(false)
     );
-    for (_, _, svg) in &figures {
+    for b in &blocks {
+        match b {
+            Block::Para(t) => {
+                md += &format!("{t}\n\n");
+                html += &format!("<p>{}</p>\n", html_escape(t));
+            }
+            Block::Heading(t) => {
+                md += &format!("## {t}\n\n");
+                html += &format!("<h2>{}</h2>\n", html_escape(t));
+            }
+            Block::Table(head, rows) => {
+                let cell = |c: &str| c.replace('|', "\\|");
+                md += &format!(
+                    "| {} |\n|{}\n",
+                    head.iter().map(|h| cell(h)).collect::<Vec<_>>().join(" | "),
+                    "---|".repeat(head.len())
+                );
+                html += "<table><tr>";
+                for h in head {
+                    html += &format!("<th>{}</th>", html_escape(h));
+                }
+                html += "</tr>\n";
+                for r in rows {
+                    md += &format!(
+                        "| {} |\n",
+                        r.iter().map(|c| cell(c)).collect::<Vec<_>>().join(" | ")
+                    );
+                    html += "<tr>";
+                    for c in r {
+                        html += &format!("<td>{}</td>", html_escape(c));
+                    }
+                    html += "</tr>\n";
+                }
+                md += "\n";
+                html += "</table>\n";
+            }
+        }
+    }
+    for (file, kind, svg) in &figures {
+        md += &format!("![{kind}]({file})\n\n");
         let body = svg.find("<svg").map(|i| &svg[i..]).unwrap_or(svg);
         html += &format!("<figure>{body}</figure>\n");
     }
     html += "</body></html>\n";
+    write("report.md", &md)?;
     write("report.html", &html)?;
     let summary = format!(
         "{} design(s), {} figure(s): {}",
@@ -548,79 +1086,168 @@ pub fn run(path: &Path, out: &Path) -> Result<(Value, String), (u8, String)> {
     Ok((results, summary))
 }
 
+/// A JSON value with its numbers to 6 significant digits (for the report's text).
+fn short(v: &Value) -> String {
+    match v {
+        Value::Array(a) => format!("[{}]", a.iter().map(short).collect::<Vec<_>>().join(", ")),
+        Value::Number(n) => n.as_f64().map_or(n.to_string(), crate::fmt),
+        other => other.to_string(),
+    }
+}
+
+/// A piece of the report.
+enum Block {
+    Para(String),
+    Heading(String),
+    Table(Vec<String>, Vec<Vec<String>>),
+}
+
 fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
 }
 
+/// The grid of a parameter study: `points` values over `range` (both required).
+fn param_grid(p: &PlotSpec) -> Result<(String, Vec<f64>), String> {
+    let name = p
+        .parameter
+        .clone()
+        .ok_or_else(|| format!("plot kind {} needs `parameter`", p.kind))?;
+    let [lo, hi] = p
+        .range
+        .ok_or_else(|| format!("plot kind {} needs `range = [lo, hi]`", p.kind))?;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(format!(
+            "range must be [lo, hi] with lo < hi, got [{lo}, {hi}]"
+        ));
+    }
+    let n = p.points.unwrap_or(60);
+    if !(2..=400).contains(&n) {
+        return Err(format!("points must be 2 to 400, got {n}"));
+    }
+    Ok((
+        name,
+        (0..n)
+            .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+            .collect(),
+    ))
+}
+
+/// A parameter name substituted into an expression must occur in it as a name.
+fn check_param(expr: &str, name: &str) -> Result<(), String> {
+    if crate::substitute(expr, name, 1.0) == expr {
+        return Err(format!(
+            "the parameter '{name}' does not appear in \"{expr}\""
+        ));
+    }
+    Ok(())
+}
+
 fn figure(
     g: &Tf,
-    kind: &str,
+    plant_expr: &str,
+    ctx: &Ctx<'_>,
     p: &PlotSpec,
     ds: &[&Designed],
 ) -> Result<(seigyo_plot::Figure, Option<Value>), String> {
     let e = |x: seigyo::Error| x.to_string();
-    if kind == "sweep" {
-        // the sweep's limits go into the results too (seed 000 §3.2: the admissible interval)
-        let placement = p.placement.as_deref().unwrap_or("multiple");
-        let (fig, sw) = sweep_figure(g, placement).map_err(e)?;
-        let data = json!({
-            "placement": placement,
-            "sign_changes_hz": {"kp": sw.sign_changes_hz[0], "ki": sw.sign_changes_hz[1], "kd": sw.sign_changes_hz[2], "tau_d": sw.sign_changes_hz[3]},
-            "asymptote_hz": sw.asymptote_hz, "admissible_hz": sw.admissible_hz,
-        });
-        return Ok((fig, Some(data)));
+    let kind = p.kind.as_str();
+    let title = |default: String| p.title.clone().unwrap_or(default);
+    if let Some(h) = p.horizon {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(format!("horizon must be positive, got {h}"));
+        }
     }
-    let fig = match kind {
+    let (fig, data) = match kind {
+        "sweep" => {
+            // the sweep's limits go into the results too (seed 000 §3.2: the admissible interval)
+            let placement = p.placement.as_deref().unwrap_or("multiple");
+            let (fig, sw) = sweep_figure(g, placement).map_err(e)?;
+            let data = json!({
+                "kind": "sweep", "placement": placement,
+                "sign_changes_hz": {"kp": sw.sign_changes_hz[0], "ki": sw.sign_changes_hz[1], "kd": sw.sign_changes_hz[2], "tau_d": sw.sign_changes_hz[3]},
+                "asymptote_hz": sw.asymptote_hz, "admissible_hz": sw.admissible_hz,
+            });
+            (fig, Some(data))
+        }
         "step" | "disturbance" => {
-            let mut series = Vec::new();
-            let mut horizon: f64 = 0.0;
-            let cls: Vec<(String, Tf)> = ds
+            let cls: Vec<(String, &Tf)> = ds
                 .iter()
                 .map(|d| {
                     (
                         d.name.clone(),
                         if kind == "step" {
-                            d.reference.clone()
+                            &d.reference
                         } else {
-                            d.disturbance.clone()
+                            &d.disturbance
                         },
                     )
                 })
                 .collect();
+            let mut analyses = Vec::new();
+            let mut horizon: f64 = 0.0;
             for (_, cl) in &cls {
-                if let Ok(a) = seigyo::time::step_analysis(
-                    cl,
-                    None,
-                    200,
-                    &seigyo::time::StepOptions::default(),
-                ) {
+                let a = seigyo::time::step_analysis(cl, p.horizon, 200, &ctx.step).ok();
+                if let Some(a) = &a {
                     horizon = horizon.max(a.response.horizon_s);
                 }
+                analyses.push(a);
+            }
+            if let Some(h) = p.horizon {
+                horizon = h;
             }
             if !(horizon > 0.0) {
                 horizon = 1.0;
             }
+            let mut series = Vec::new();
             for (name, cl) in &cls {
                 let r = seigyo::time::step(cl, horizon, 1000).map_err(e)?;
                 series.push((name.clone(), r.t, r.y));
             }
-            Ok(if kind == "step" {
-                seigyo_plot::step_figure(
-                    &format!("Reference steps on {g}"),
-                    &series,
-                    Some((1.0, 0.02)),
-                    vec![],
-                )
+            // one design: its metrics marked; the band when every design settles to the same value
+            let finals: Vec<Option<f64>> = analyses
+                .iter()
+                .map(|a| a.as_ref().and_then(|a| a.info.steady_state))
+                .collect();
+            let band = match finals.first() {
+                Some(Some(y0))
+                    if kind == "step"
+                        && finals.iter().all(|y| {
+                            y.is_some_and(|y| (y - y0).abs() <= 1e-6 * y0.abs().max(1.0))
+                        }) =>
+                {
+                    Some((*y0, ctx.step.settling_band))
+                }
+                _ => None,
+            };
+            let mut markers = Vec::new();
+            if let [Some(a)] = analyses.as_slice() {
+                let i = &a.info;
+                if let (Some(pk), Some(tp)) = (i.peak, i.peak_time) {
+                    markers.push(seigyo_plot::Marker {
+                        label: format!("peak {pk:.4} at {tp:.3} s"),
+                        x: tp,
+                        y: pk,
+                    });
+                }
+                if let Some(ts) = i.settling_time.filter(|t| *t <= horizon) {
+                    markers.push(seigyo_plot::Marker {
+                        label: format!("settled {ts:.3} s"),
+                        x: ts,
+                        y: a.response.eval(ts),
+                    });
+                }
+            }
+            let default = if kind == "step" {
+                format!("Reference steps on {g}")
             } else {
-                seigyo_plot::step_figure(
-                    &format!("Unit step disturbances at the input of {g}"),
-                    &series,
-                    None,
-                    vec![],
-                )
-            })
+                format!("Unit step disturbances at the input of {g}")
+            };
+            (
+                seigyo_plot::step_figure(&title(default), &series, band, markers),
+                None,
+            )
         }
         "bode" | "nyquist" => {
             let mut bs = Vec::new();
@@ -641,23 +1268,22 @@ fn figure(
                     ns.push((d.name.clone(), n.re, n.im));
                 }
             }
-            Ok(if kind == "bode" {
-                seigyo_plot::bode_figure(
-                    &format!("Loops on {g}"),
-                    &bs,
-                    false,
-                    &seigyo_plot::BodeMarks::default(),
-                )
-            } else {
-                seigyo_plot::nyquist_figure(&format!("Loops on {g}"), &ns)
-            })
+            let t = title(format!("Loops on {g}"));
+            (
+                if kind == "bode" {
+                    seigyo_plot::bode_figure(&t, &bs, false, &seigyo_plot::BodeMarks::default())
+                } else {
+                    seigyo_plot::nyquist_figure(&t, &ns)
+                },
+                None,
+            )
         }
         "delays" => {
             let placement = p.placement.as_deref().unwrap_or("multiple");
             let pl = seigyo::pid::Placement::parse(placement).map_err(e)?;
-            // the plant's delay and the seed's 5..50 ms range
+            // the seed's 5..50 ms range
             let taus: Vec<f64> = (1..=10).map(|k| 0.005 * k as f64).collect();
-            delays_figure(g, pl, placement, &taus).map_err(e)
+            (delays_figure(g, pl, placement, &taus).map_err(e)?, None)
         }
         "pzmap" => {
             // the rightmost closed-loop characteristic roots of each design, one colour each
@@ -674,9 +1300,10 @@ fn figure(
                     .points(seigyo_plot::Glyph::Cross),
                 );
             }
-            let mut f = seigyo_plot::pzmap_figure(&format!("Closed-loop roots on {g}"), &[], &[]);
+            let mut f =
+                seigyo_plot::pzmap_figure(&title(format!("Closed-loop roots on {g}")), &[], &[]);
             f.panels[0].lines = lines;
-            Ok(f)
+            (f, None)
         }
         "cdm" => {
             let d = ds
@@ -687,17 +1314,238 @@ fn figure(
                 .as_array()
                 .map(|v| v.iter().filter_map(|x| x.as_f64()).collect())
                 .unwrap_or_default();
-            diagram_figure(
-                &Poly::new(desc),
-                &format!("Coefficient diagram of '{}'", d.name),
+            (
+                diagram_figure(
+                    &Poly::new(desc),
+                    &title(format!("Coefficient diagram of '{}'", d.name)),
+                )
+                .map_err(e)?,
+                None,
             )
-            .map_err(e)
         }
-        other => Err(format!(
-            "unknown plot kind '{other}' (step, disturbance, bode, nyquist, pzmap, sweep, delays, cdm)"
-        )),
-    }?;
-    Ok((fig, None))
+        "smith" => {
+            let d = ds
+                .iter()
+                .find(|d| d.smith.is_some())
+                .ok_or_else(|| "a smith plot needs a smith design".to_string())?;
+            let sp = d.smith.as_ref().ok_or("no smith design")?;
+            let mut f = smith_figure(&d.plant, sp).map_err(e)?;
+            if let Some(t) = &p.title {
+                f.title = t.clone();
+            }
+            (f, None)
+        }
+        "pade" => {
+            let mut f = pade_figure(g, p.horizon).map_err(e)?;
+            if let Some(t) = &p.title {
+                f.title = t.clone();
+            }
+            (f, None)
+        }
+        "roots" => {
+            // seed 002 §2: the rightmost roots of a characteristic equation against a parameter
+            let q = p.characteristic.as_deref().ok_or(
+                "plot kind roots needs `characteristic` (an expression in s and the parameter)",
+            )?;
+            let (name, values) = param_grid(p)?;
+            check_param(q, &name)?;
+            let count = p.count.unwrap_or(3);
+            if !(1..=20).contains(&count) {
+                return Err(format!("count must be 1 to 20, got {count}"));
+            }
+            let family = |v: f64| -> seigyo::Result<seigyo::delay::QuasiPoly> {
+                let t = seigyo::expr::parse(&crate::substitute(q, &name, v))?;
+                if t.den().as_poly().is_none_or(|d| d.degree() > 0) {
+                    return Err(seigyo::Error::InvalidInput(format!(
+                        "the characteristic \"{q}\" must be a quasi-polynomial (no denominator)"
+                    )));
+                }
+                let d0 = t.den().as_poly().map(|d| d.coeffs()[0]).unwrap_or(1.0);
+                Ok(t.num().scale(1.0 / d0))
+            };
+            let st = seigyo::stability::root_study(&family, &values, 2 * count).map_err(e)?;
+            let mut lines = Vec::new();
+            // one point per real root or conjugate pair (a pair shares its real part)
+            let upper: Vec<Vec<f64>> = st
+                .roots
+                .iter()
+                .map(|rs| {
+                    rs.iter()
+                        .filter(|r| r.im >= -1e-9 * r.re.abs().max(1.0))
+                        .map(|r| r.re)
+                        .collect()
+                })
+                .collect();
+            for k in 0..count {
+                let (mut x, mut y) = (Vec::new(), Vec::new());
+                for (i, v) in values.iter().enumerate() {
+                    if let Some(re) = upper[i].get(k) {
+                        x.push(*v);
+                        y.push(*re);
+                    }
+                }
+                if x.is_empty() {
+                    continue;
+                }
+                let label = match k {
+                    0 => "rightmost root (or pair)".to_string(),
+                    1 => "second".to_string(),
+                    2 => "third".to_string(),
+                    _ => format!("{}th", k + 1),
+                };
+                lines.push(seigyo_plot::Line::new(label, x, y).points(seigyo_plot::Glyph::Dot));
+            }
+            let mut f = seigyo_plot::step_figure(
+                &title(format!("Roots of {q} = 0 against {name}")),
+                &[],
+                None,
+                vec![],
+            );
+            let pa = &mut f.panels[0];
+            pa.lines = lines;
+            pa.x_label = format!("{name}");
+            pa.y_label = "real part of the root (1/s)".into();
+            pa.hlines = vec![(0.0, String::new())];
+            pa.legend = seigyo_plot::LegendAt::LowerRight;
+            for b in &st.boundaries {
+                pa.vlines.push((*b, format!("{name} = {b:.6}")));
+            }
+            let data = json!({
+                "kind": "roots", "characteristic": q, "parameter": name,
+                "stability_boundaries": st.boundaries,
+                "values": st.values, "spectral_abscissa": st.abscissa, "stable": st.stable,
+            });
+            (f, Some(data))
+        }
+        "gain-limits" => {
+            // seed 002 eq. 12-16: the stabilising P gains of a plant against a parameter
+            let expr = p.expr.as_deref().unwrap_or(plant_expr);
+            let (name, values) = param_grid(p)?;
+            check_param(expr, &name)?;
+            let (mut lo, mut hi) = (Vec::new(), Vec::new());
+            let mut rows = Vec::new();
+            for &v in &values {
+                let t = seigyo::expr::parse(&crate::substitute(expr, &name, v)).map_err(e)?;
+                let sg = seigyo::freq::stable_gains(&t).map_err(e)?;
+                // the interval containing small positive gains (or the first)
+                let iv = sg
+                    .intervals
+                    .iter()
+                    .find(|iv| iv[1] > 0.0)
+                    .or(sg.intervals.first())
+                    .copied();
+                lo.push(iv.map_or(f64::NAN, |iv| iv[0]));
+                hi.push(iv.map_or(f64::NAN, |iv| iv[1]));
+                rows.push(json!({"value": v, "intervals": sg.intervals.iter().map(|iv| iv.iter().map(|x| if x.is_finite() { json!(x) } else { Value::Null }).collect::<Vec<_>>()).collect::<Vec<_>>()}));
+            }
+            let mut f = seigyo_plot::step_figure(
+                &title(format!("Stabilising P gains of {expr} against {name}")),
+                &[
+                    ("upper limit".to_string(), values.clone(), hi),
+                    ("lower limit".to_string(), values.clone(), lo),
+                ],
+                None,
+                vec![],
+            );
+            let pa = &mut f.panels[0];
+            pa.x_label = name.clone();
+            pa.y_label = "proportional gain K".into();
+            pa.hlines = vec![(0.0, String::new())];
+            pa.legend = seigyo_plot::LegendAt::UpperLeft;
+            let data =
+                json!({"kind": "gain-limits", "plant": expr, "parameter": name, "gains": rows});
+            (f, Some(data))
+        }
+        "digital" => {
+            // seed 001 §3.2: the position and velocity algorithms on the sampled loop
+            let ts =
+                p.ts.ok_or("plot kind digital needs `ts` (the sample time, s)")?;
+            let d = ds
+                .iter()
+                .find(|d| d.pid.is_some())
+                .ok_or("a digital plot needs a pid or tune design")?;
+            let (pid, st) = d.pid.clone().ok_or("no pid design")?;
+            if pid.kp == 0.0 {
+                return Err("a digital plot needs a PID with Kp != 0 (the standard form)".into());
+            }
+            let sf = pid.standard();
+            let (b, c) = match st {
+                seigyo::pid::Structure::Pid => (1.0, 1.0),
+                seigyo::pid::Structure::PiD => (1.0, 0.0),
+                seigyo::pid::Structure::IPd => (0.0, 0.0),
+                seigyo::pid::Structure::TwoDof { b, c } => (b, c),
+            };
+            let mut cfg =
+                seigyo_runtime::PidConfig::new(sf.k, sf.ti.filter(|t| t.is_finite()), sf.td, ts);
+            cfg.b = b;
+            cfg.c = c;
+            cfg.n = sf.n;
+            if let Some([l, h]) = p.limits {
+                if !(l < h) {
+                    return Err(format!(
+                        "limits must be [lo, hi] with lo < hi, got [{l}, {h}]"
+                    ));
+                }
+                cfg.limits = (l, h);
+            }
+            let horizon = match p.horizon {
+                Some(h) => h,
+                None => seigyo::time::step_analysis(&d.reference, None, 200, &ctx.step)
+                    .map(|a| a.response.horizon_s)
+                    .unwrap_or(10.0),
+            };
+            let dist = p.disturbance_at.map(|t| (t, 1.0));
+            let mut ys = Vec::new();
+            let mut us = Vec::new();
+            let mut rows = Vec::new();
+            for alg in [
+                seigyo::pid::digital::Algorithm::Position,
+                seigyo::pid::digital::Algorithm::Velocity,
+            ] {
+                let r = seigyo::pid::digital::sampled_step(&d.plant, &cfg, alg, horizon, 1.0, dist)
+                    .map_err(e)?;
+                let label = format!("{alg:?} algorithm").to_lowercase();
+                let peak = r.y.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                rows.push(json!({"algorithm": alg, "peak": peak, "saturated_samples": r.saturated_samples, "note": r.plant_note}));
+                let (tx, uy) = seigyo_plot::stairs(&r.t, &r.u);
+                ys.push(seigyo_plot::Line::new(
+                    label.clone(),
+                    r.t.clone(),
+                    r.y.clone(),
+                ));
+                us.push(seigyo_plot::Line::new(label, tx, uy));
+            }
+            let mut f = seigyo_plot::step_figure(
+                &title(format!(
+                    "Digital PID '{}' at T = {ts} s: position against velocity algorithm",
+                    d.name
+                )),
+                &[],
+                None,
+                vec![],
+            );
+            f.panels[0].lines = ys;
+            f.panels[0].y_label = "output y (at the samples)".into();
+            let mut up = f.panels[0].clone();
+            up.lines = us;
+            up.y_label = "controller output u".into();
+            up.hlines = p
+                .limits
+                .map(|[l, h]| vec![(l, "limit".to_string()), (h, "limit".to_string())])
+                .unwrap_or_default();
+            up.legend = seigyo_plot::LegendAt::UpperRight;
+            f.panels.push(up);
+            f.size = (900, 800);
+            let data = json!({"kind": "digital", "design": d.name, "ts": ts, "limits": p.limits, "algorithms": rows});
+            (f, Some(data))
+        }
+        other => {
+            return Err(format!(
+                "unknown plot kind '{other}' (step, disturbance, bode, nyquist, pzmap, sweep, delays, cdm, smith, pade, roots, gain-limits, digital)"
+            ));
+        }
+    };
+    Ok((fig, data))
 }
 
 /// The pole-placement sweep figure (seed 000 Fig. 7) of `g` (shared by `seigyo plot sweep`).
@@ -761,5 +1609,73 @@ pub(crate) fn delays_figure(
         &format!("Pole placement ({placement}): admissible pole frequencies against the delay"),
         taus,
         &lines,
+    ))
+}
+
+/// The rightmost characteristic root of a Smith predictor loop against the delay mismatch, with the exact
+/// stable range and the seed 002 bound marked (shared by `seigyo plot smith` and design files).
+pub(crate) fn smith_figure(
+    g: &Tf,
+    sp: &seigyo::smith::SmithPredictor,
+) -> Result<seigyo_plot::Figure, seigyo::Error> {
+    let mm = seigyo::smith::mismatch(sp)?;
+    let [lo, hi] = mm.delay_mismatch_range_s;
+    let span = if hi.is_finite() {
+        hi.max(-lo)
+    } else {
+        sp.model_delay.max(1e-3)
+    };
+    let (a, b) = (
+        (-sp.model_delay).max(lo - 0.5 * span),
+        if hi.is_finite() {
+            hi + 0.5 * span
+        } else {
+            2.0 * span
+        },
+    );
+    let dl: Vec<f64> = (0..=160).map(|k| a + (b - a) * k as f64 / 160.0).collect();
+    let re = seigyo::smith::rightmost_root_against_mismatch(sp, &dl)?;
+    let mut fig = seigyo_plot::step_figure(
+        &format!("Smith predictor on {g}: stability against the delay mismatch"),
+        &[("rightmost root (1/s)".into(), dl, re)],
+        None,
+        vec![],
+    );
+    let p = &mut fig.panels[0];
+    p.x_label = "delay mismatch dL (s)".into();
+    p.y_label = "Re of the rightmost root (1/s)".into();
+    p.hlines = vec![(0.0, String::new())];
+    for x in [lo, hi] {
+        if x.is_finite() && x > -sp.model_delay {
+            p.vlines.push((x, format!("range {x:.4} s")));
+        }
+    }
+    if let Some(bd) = mm.mismatch_bound_s.filter(|x| x.is_finite()) {
+        p.vlines.push((bd, format!("bound {bd:.4} s")));
+        p.vlines.push((-bd, format!("bound -{bd:.4} s")));
+    }
+    Ok(fig)
+}
+
+/// The exact step response of `g` against those of its Padé models of orders 1, 2 and 4 (shared by
+/// `seigyo plot pade` and design files).
+pub(crate) fn pade_figure(
+    g: &Tf,
+    horizon: Option<f64>,
+) -> Result<seigyo_plot::Figure, seigyo::Error> {
+    let roots = seigyo::stability::characteristic_roots(g.den(), 3)?;
+    let h = horizon.unwrap_or_else(|| seigyo::time::auto_horizon(g, roots.spectral_abscissa));
+    let exact = seigyo::time::step(g, h, 1000)?;
+    let mut series = vec![("exact delay".to_string(), exact.t.clone(), exact.y)];
+    for n in [1usize, 2, 4] {
+        let m = seigyo::approx::pade(g, n, None)?.model;
+        let r = seigyo::time::step(&m, h, 1000)?;
+        series.push((format!("Padé [{n}/{n}]"), r.t, r.y));
+    }
+    Ok(seigyo_plot::step_figure(
+        &format!("Exact delay against Padé models: {g}"),
+        &series,
+        None,
+        vec![],
     ))
 }

@@ -541,10 +541,10 @@ struct TuneArgs {
 }
 
 /// A failure with its exit code.
-struct Failure {
+pub(crate) struct Failure {
     code: u8,
     kind: String,
-    message: String,
+    pub(crate) message: String,
     /// A result that is still shown (an unstable step response: the data, then the error).
     partial: Option<(Value, String)>,
 }
@@ -702,7 +702,7 @@ fn grid(g: &Tf, r: &Range) -> Result<Vec<f64>, Failure> {
     })
 }
 
-fn fmt(x: f64) -> String {
+pub(crate) fn fmt(x: f64) -> String {
     if x.is_nan() {
         "nan".into()
     } else if x.is_infinite() {
@@ -2450,7 +2450,7 @@ fn tune_cmd(a: &TuneArgs) -> Out {
 }
 
 /// Replaces every identifier token `name` in `expr` by `(value)`.
-fn substitute(expr: &str, name: &str, value: f64) -> String {
+pub(crate) fn substitute(expr: &str, name: &str, value: f64) -> String {
     let mut out = String::with_capacity(expr.len() + 16);
     let b = expr.as_bytes();
     let mut i = 0;
@@ -2477,7 +2477,7 @@ fn substitute(expr: &str, name: &str, value: f64) -> String {
 
 /// The plants of `--uncertain NAME=LO:HI ...`: the nominal (midpoints) first, then every vertex of the box
 /// and four interior samples (a deterministic Halton sequence).
-fn uncertain_plants(expr: &str, specs: &[String]) -> Result<Vec<seigyo::Tf>, Failure> {
+pub(crate) fn uncertain_plants(expr: &str, specs: &[String]) -> Result<Vec<seigyo::Tf>, Failure> {
     if specs.is_empty() {
         return Ok(vec![parse_model(expr)?]);
     }
@@ -3005,43 +3005,7 @@ fn plot_cmd(
             let g = parse_model(e)?;
             let c = controller.ok_or_else(|| usage("plot smith needs --controller GC".into()))?;
             let sp = seigyo::smith::SmithPredictor::new(parse_model(c)?, &g)?;
-            let mm = seigyo::smith::mismatch(&sp)?;
-            let [lo, hi] = mm.delay_mismatch_range_s;
-            let span = if hi.is_finite() {
-                hi.max(-lo)
-            } else {
-                sp.model_delay.max(1e-3)
-            };
-            let (a, b) = (
-                (-sp.model_delay).max(lo - 0.5 * span),
-                if hi.is_finite() {
-                    hi + 0.5 * span
-                } else {
-                    2.0 * span
-                },
-            );
-            let dl: Vec<f64> = (0..=160).map(|k| a + (b - a) * k as f64 / 160.0).collect();
-            let re = seigyo::smith::rightmost_root_against_mismatch(&sp, &dl)?;
-            let mut fig = seigyo_plot::step_figure(
-                &format!("Smith predictor on {g}: stability against the delay mismatch"),
-                &[("rightmost root (1/s)".into(), dl, re)],
-                None,
-                vec![],
-            );
-            let p = &mut fig.panels[0];
-            p.x_label = "delay mismatch dL (s)".into();
-            p.y_label = "Re of the rightmost root (1/s)".into();
-            p.hlines = vec![(0.0, String::new())];
-            for (x, l) in [(lo, "range"), (hi, "range")] {
-                if x.is_finite() && x > -sp.model_delay {
-                    p.vlines.push((x, format!("{l} {x:.4} s")));
-                }
-            }
-            if let Some(bd) = mm.mismatch_bound_s.filter(|x| x.is_finite()) {
-                p.vlines.push((bd, format!("bound {bd:.4} s")));
-                p.vlines.push((-bd, format!("bound -{bd:.4} s")));
-            }
-            fig
+            design::smith_figure(&g, &sp)?
         }
         "impulse" => {
             let g = parse_model(e)?;
@@ -3061,22 +3025,7 @@ fn plot_cmd(
             // the exact step response against those of Padé models of orders 1, 2 and 4
             let g = parse_model(e)?;
             check_t_final(t_final)?;
-            let roots = seigyo::stability::characteristic_roots(g.den(), 3)?;
-            let h =
-                t_final.unwrap_or_else(|| seigyo::time::auto_horizon(&g, roots.spectral_abscissa));
-            let exact = seigyo::time::step(&g, h, 1000)?;
-            let mut series = vec![("exact delay".to_string(), exact.t.clone(), exact.y)];
-            for n in [1usize, 2, 4] {
-                let m = seigyo::approx::pade(&g, n, None)?.model;
-                let r = seigyo::time::step(&m, h, 1000)?;
-                series.push((format!("Padé [{n}/{n}]"), r.t, r.y));
-            }
-            seigyo_plot::step_figure(
-                &format!("Exact delay against Padé models: {g}"),
-                &series,
-                None,
-                vec![],
-            )
+            design::pade_figure(&g, t_final)?
         }
         "delays" => {
             let g = parse_model(e)?;

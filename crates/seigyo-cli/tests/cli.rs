@@ -1653,6 +1653,11 @@ fn plot_command() {
 
 /// `seigyo design`: every example file runs (CI runs them all here); the report has its parts; mistakes in
 /// a file name the key and the line.
+/// The number of tables in a Markdown text (a header row followed by a `|---|` rule).
+fn md_tables(md: &str) -> usize {
+    md.lines().filter(|l| l.starts_with("|---|")).count()
+}
+
 #[test]
 fn design_files() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
@@ -1684,8 +1689,66 @@ fn design_files() {
                 .collect();
             assert_eq!(&st[1..], &[true, true, false]);
         }
+        let stem = p.file_stem().unwrap().to_str().unwrap().to_string();
+        let designs = results["designs"].as_array().unwrap();
+        let by_name = |n: &str| designs.iter().find(|d| d["name"] == n).unwrap();
+        let sweeps = results["sweeps"].as_array().unwrap();
+        let study = |k: &str| sweeps.iter().find(|s| s["kind"] == k).unwrap();
+        match stem.as_str() {
+            "seed000_pole_placement" => {
+                // 20 Hz: the linear loop is stable, the controller is not (tau_d < 0, pole at +1/|tau_d|)
+                let d = by_name("20 Hz");
+                let td = d["design"]["tau_d"].as_f64().unwrap();
+                let p = d["design"]["controller_rhp_poles"][0].as_f64().unwrap();
+                assert!(td < 0.0 && (p + 1.0 / td).abs() < 1e-9 * p, "{p} vs {td}");
+                assert!(d["observed"].as_str().unwrap().contains("constant"));
+            }
+            "seed001_pid_tuning" => {
+                // §2.5: P control K = 2 settles to 2/3
+                let d = by_name("P control K = 2 (§2.5)");
+                assert!((d["step"]["steady_state"].as_f64().unwrap() - 2.0 / 3.0).abs() < 1e-9);
+                // the limited loop: the position algorithm winds up (a higher peak)
+                let dig: Vec<&serde_json::Value> =
+                    sweeps.iter().filter(|s| s["kind"] == "digital").collect();
+                let peak = |k: usize, a: usize| dig[k]["algorithms"][a]["peak"].as_f64().unwrap();
+                assert!(
+                    peak(1, 0) > peak(1, 1) + 0.05,
+                    "{} {}",
+                    peak(1, 0),
+                    peak(1, 1)
+                );
+            }
+            "seed001_ncd_spec" => {
+                let met = |n: &str| {
+                    by_name(n)["spec"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .all(|r| r["met"] == true)
+                };
+                assert!(!met("seed's NCD result") && met("spec, L in [0.8, 1.2]"));
+            }
+            "seed002_smith_predictor" => {
+                // s + exp(-L s): stable exactly for L < pi/2
+                let b = study("roots")["stability_boundaries"][0].as_f64().unwrap();
+                assert!((b - std::f64::consts::FRAC_PI_2).abs() < 1e-8, "{b}");
+                // P control of exp(-s)/(s + a): the lower limit is -a (a > -1)
+                for row in study("gain-limits")["gains"].as_array().unwrap() {
+                    let a = row["value"].as_f64().unwrap();
+                    let lo = row["intervals"][0][0].as_f64().unwrap();
+                    assert!((lo + a).abs() < 1e-9, "a = {a}: {lo}");
+                }
+            }
+            _ => {}
+        }
         let html = std::fs::read_to_string(out.join("report.html")).unwrap();
         assert!(html.contains("<svg") && html.contains("<table>"));
+        // every table of the Markdown report is in the HTML one too
+        assert_eq!(
+            html.matches("<table>").count(),
+            md_tables(&std::fs::read_to_string(out.join("report.md")).unwrap()),
+            "{stem}"
+        );
         let md = std::fs::read_to_string(out.join("report.md")).unwrap();
         for f in results["figures"].as_array().unwrap() {
             let f = f.as_str().unwrap();
@@ -1717,6 +1780,34 @@ fn design_files() {
         (
             "[plant]\nexpr = \"exp(-0.1*s)/(s+1)\"\n[[design]]\nname = \"a\"\nmethod = \"magic\"\n",
             "unknown method",
+        ),
+        (
+            "[plant]\nexpr = \"1/(s+1)\"\n[[plot]]\nkind = \"roots\"\nfile = \"r\"\ncharacteristic = \"s + exp(-L*s)\"\nparameter = \"T\"\nrange = [0.1, 1.0]\n",
+            "'T' does not appear",
+        ),
+        (
+            "[plant]\nexpr = \"1/(s+1)\"\n[[plot]]\nkind = \"gain-limits\"\nfile = \"r\"\nexpr = \"exp(-s)/(s+a)\"\nparameter = \"a\"\nrange = [1.0, 0.5]\n",
+            "lo < hi",
+        ),
+        (
+            "[plant]\nexpr = \"1/(s+1)\"\n[[design]]\nname = \"a\"\nmethod = \"pid\"\nkp = 1.0\n[[plot]]\nkind = \"digital\"\nfile = \"d\"\n",
+            "needs `ts`",
+        ),
+        (
+            "[plant]\nexpr = \"1/(s+1)\"\n[[design]]\nname = \"a\"\nmethod = \"tune\"\nrule = \"spec\"\n",
+            "[spec] table",
+        ),
+        (
+            "[plant]\nexpr = \"1/(s+1)\"\n[analysis]\nsettling_band = 2\n",
+            "settling_band",
+        ),
+        (
+            "[plant]\nexpr = \"1/(s+1)\"\n[spec]\novershoot_pct = \"ten\"\n",
+            "line 4",
+        ),
+        (
+            "[plant]\nexpr = \"1/(s+1)\"\n[[plot]]\nkind = \"histogram\"\nfile = \"h\"\n",
+            "unknown plot kind",
         ),
     ] {
         std::fs::write(&bad, body).unwrap();

@@ -318,15 +318,31 @@ where
                     };
                     let a = v.abs();
                     if a != 0.0 && !(1e-3..1e5).contains(&a) {
-                        format!("{v:.0e}")
+                        sci(v)
                     } else {
                         format!("{}", (v * 1e6).round() / 1e6)
                     }
                 }
             };
+            let yfmt = |v: &f64| {
+                let v = if v.abs() < 1e-9 * (yr.1 - yr.0).abs() {
+                    0.0
+                } else {
+                    *v
+                };
+                let a = v.abs();
+                if a != 0.0 && !(1e-3..1e5).contains(&a) {
+                    sci(v)
+                } else {
+                    let r = (v * 1e6).round() / 1e6;
+                    // no "-0"
+                    format!("{}", if r == 0.0 { 0.0 } else { r })
+                }
+            };
             chart
                 .configure_mesh()
                 .x_label_formatter(&xfmt)
+                .y_label_formatter(&yfmt)
                 .x_desc(p.x_label.as_str())
                 .y_desc(p.y_label.as_str())
                 .label_style(("sans-serif", 13))
@@ -476,11 +492,27 @@ where
                     let x = if p.reverse_x { -xm } else { xm };
                     let y = clamp(m.y, yr, p.log_y);
                     let label = m.label.clone();
+                    // where the point sits in the panel (0..1), so that its label stays inside
+                    let frac = |v: f64, r: (f64, f64), log: bool| {
+                        let (v, a, b) = if log {
+                            (v.log10(), r.0.log10(), r.1.log10())
+                        } else {
+                            (v, r.0, r.1)
+                        };
+                        if b > a { (v - a) / (b - a) } else { 0.5 }
+                    };
+                    let fx = frac(xm, xr_data, p.log_x);
+                    let fx = if p.reverse_x { 1.0 - fx } else { fx };
+                    let fy = frac(y, yr, p.log_y);
+                    // DejaVu Sans at 12 px: about 6.6 px per character
+                    let width = (6.6 * label.chars().count() as f64) as i32;
+                    let dx = if fx > 0.7 { -6 - width } else { 6 };
+                    let dy = if fy > 0.9 { 6 } else { -16 };
                     chart
                         .draw_series(std::iter::once(
                             EmptyElement::at((x, y))
                                 + Circle::new((0, 0), 4, BLACK.filled())
-                                + Text::new(label, (6, -16), ("sans-serif", 12).into_font()),
+                                + Text::new(label, (dx, dy), ("sans-serif", 12).into_font()),
                         ))
                         .map_err(backend_err)?;
                 }
@@ -687,6 +719,45 @@ pub fn nyquist_figure(title: &str, series: &[(String, Vec<f64>, Vec<f64>)]) -> F
     }
 }
 
+/// `v` in scientific notation with up to three significant digits and no trailing zeros (`1.5e-4`, `2e-4`):
+/// ticks a step apart must not print alike.
+fn sci(v: f64) -> String {
+    let t = format!("{v:.2e}");
+    match t.split_once('e') {
+        Some((m, e)) => {
+            let m = if m.contains('.') {
+                m.trim_end_matches('0').trim_end_matches('.')
+            } else {
+                m
+            };
+            format!("{m}e{e}")
+        }
+        None => t,
+    }
+}
+
+/// A held signal drawn as a staircase: `u[k]` over `[t[k], t[k+1])` (the last sample held for one more
+/// interval of the same length).
+pub fn stairs(t: &[f64], u: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let n = t.len().min(u.len());
+    let mut x = Vec::with_capacity(2 * n);
+    let mut y = Vec::with_capacity(2 * n);
+    for k in 0..n {
+        let t1 = if k + 1 < n {
+            t[k + 1]
+        } else if n > 1 {
+            t[k] + (t[k] - t[k - 1])
+        } else {
+            t[k]
+        };
+        x.push(t[k]);
+        y.push(u[k]);
+        x.push(t1);
+        y.push(u[k]);
+    }
+    (x, y)
+}
+
 /// A time response (reference or disturbance steps, overlaid), with the settling band around `final_value`
 /// and marked points (rise, peak).
 pub fn step_figure(
@@ -865,6 +936,14 @@ pub fn limits_figure(title: &str, delay_s: &[f64], limits: &[(String, Vec<f64>)]
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn scientific_ticks_are_distinct() {
+        assert_eq!(sci(1.5e-4), "1.5e-4");
+        assert_eq!(sci(2e-4), "2e-4");
+        assert_eq!(sci(-2.25e-5), "-2.25e-5");
+        assert_eq!(sci(3e7), "3e7");
+    }
 
     fn demo() -> Figure {
         let w: Vec<f64> = (0..200)

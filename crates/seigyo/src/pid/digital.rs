@@ -161,7 +161,11 @@ mod tests {
             assert!((y - w).abs() < 1e-10, "k={i}: {y} vs {w}");
         }
         assert_eq!(s.saturated_samples, 0);
-        assert!((s.y.last().unwrap() - 1.0).abs() < 1e-3, "{:?}", &s.y[s.y.len() - 5..]);
+        assert!(
+            (s.y.last().unwrap() - 1.0).abs() < 1e-3,
+            "{:?}",
+            &s.y[s.y.len() - 5..]
+        );
     }
 
     /// Unsaturated, both algorithms reject an input disturbance identically once the reference has been
