@@ -460,7 +460,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
                 lp.reference,
                 lp.disturbance,
                 json!({"kp": t.pid.kp, "ki": t.pid.ki, "kd": t.pid.kd, "tf": t.pid.tf, "method": t.method,
-                    "structure": structure_name(st), "model": t.model, "optimization": t.optimization,
+                    "structure": st.name(), "model": t.model, "optimization": t.optimization,
                     "warnings": t.warnings}),
                 format!("kp {:.4}, ki {:.4}, kd {:.4}", t.pid.kp, t.pid.ki, t.pid.kd),
             )
@@ -639,16 +639,6 @@ fn spec_rows(sp: &SpecFile, j: &Value, l: &Tf, stable: bool) -> Result<Value, se
         push("ms", sp.ms, Some(ms), true);
     }
     Ok(json!(rows))
-}
-
-fn structure_name(s: seigyo::pid::Structure) -> &'static str {
-    use seigyo::pid::Structure;
-    match s {
-        Structure::Pid => "pid",
-        Structure::PiD => "pi-d",
-        Structure::IPd => "i-pd",
-        Structure::TwoDof { .. } => "2dof",
-    }
 }
 
 /// Runs a design file; returns the results and a one-line summary, or an error naming the problem.
@@ -1164,11 +1154,9 @@ fn figure(
             // the sweep's limits go into the results too (seed 000 §3.2: the admissible interval)
             let placement = p.placement.as_deref().unwrap_or("multiple");
             let (fig, sw) = sweep_figure(g, placement).map_err(e)?;
-            let data = json!({
-                "kind": "sweep", "placement": placement,
-                "sign_changes_hz": {"kp": sw.sign_changes_hz[0], "ki": sw.sign_changes_hz[1], "kd": sw.sign_changes_hz[2], "tau_d": sw.sign_changes_hz[3]},
-                "asymptote_hz": sw.asymptote_hz, "admissible_hz": sw.admissible_hz,
-            });
+            let mut data = serde_json::to_value(&sw.limits).map_err(|x| x.to_string())?;
+            data["kind"] = json!("sweep");
+            data["placement"] = json!(placement);
             (fig, Some(data))
         }
         "step" | "disturbance" => {
@@ -1469,12 +1457,7 @@ fn figure(
                 return Err("a digital plot needs a PID with Kp != 0 (the standard form)".into());
             }
             let sf = pid.standard();
-            let (b, c) = match st {
-                seigyo::pid::Structure::Pid => (1.0, 1.0),
-                seigyo::pid::Structure::PiD => (1.0, 0.0),
-                seigyo::pid::Structure::IPd => (0.0, 0.0),
-                seigyo::pid::Structure::TwoDof { b, c } => (b, c),
-            };
+            let (b, c) = st.weights();
             let mut cfg =
                 seigyo_runtime::PidConfig::new(sf.k, sf.ti.filter(|t| t.is_finite()), sf.td, ts);
             cfg.b = b;
@@ -1554,14 +1537,14 @@ pub(crate) fn sweep_figure(
     placement: &str,
 ) -> Result<(seigyo_plot::Figure, seigyo::pid::PoleSweep), seigyo::Error> {
     let pl = seigyo::pid::Placement::parse(placement)?;
-    let sw = seigyo::pid::pole_placement_sweep(g, pl, 1.0, 200.0, 0.1, 2)?;
-    let sc = &sw.sign_changes_hz;
+    let sw = seigyo::pid::pole_placement_sweep(g, pl, (1.0, 200.0, 0.1), 2, None)?;
+    let sc = &sw.limits.sign_changes_hz;
     let fig = seigyo_plot::sweep_figure(
         &format!("Pole placement ({placement}) on {g}: gains against the pole frequency"),
         &sw.f_hz,
         [&sw.kp, &sw.ki, &sw.kd, &sw.tau_d],
         [&sc[0], &sc[1], &sc[2], &sc[3]],
-        &sw.asymptote_hz,
+        &sw.limits.asymptote_hz,
     );
     Ok((fig, sw))
 }
@@ -1594,15 +1577,15 @@ pub(crate) fn delays_figure(
     let lines = vec![
         (
             "asymptote (Ki, Kd, tau_d change sign)".to_string(),
-            pick(&|l| l.asymptote_hz.first().copied()),
+            pick(&|l| l.limits.asymptote_hz.first().copied()),
         ),
         (
             "lower limit (Kp > 0)".to_string(),
-            pick(&|l| l.admissible_hz.first().map(|a| a[0])),
+            pick(&|l| l.limits.admissible_hz.first().map(|a| a[0])),
         ),
         (
             "upper limit (tau_d > 0)".to_string(),
-            pick(&|l| l.admissible_hz.first().map(|a| a[1])),
+            pick(&|l| l.limits.admissible_hz.first().map(|a| a[1])),
         ),
     ];
     Ok(seigyo_plot::limits_figure(

@@ -2396,7 +2396,7 @@ fn tune_cmd(a: &TuneArgs) -> Out {
     let mut v = json!({
         "kp": t.pid.kp, "ki": (t.pid.ki != 0.0).then_some(t.pid.ki), "kd": (t.pid.kd != 0.0).then_some(t.pid.kd),
         "ti": sf.ti, "td": (sf.td != 0.0).then_some(sf.td), "tf": (t.pid.tf != 0.0).then_some(t.pid.tf),
-        "structure": structure_name(st), "method": t.method, "warnings": t.warnings,
+        "structure": st.name(), "method": t.method, "warnings": t.warnings,
         "ultimate_gain": t.ultimate_gain, "ultimate_period_s": t.ultimate_period_s,
         "model": t.model, "optimization": t.optimization,
     });
@@ -3077,16 +3077,6 @@ fn plot_cmd(
     ))
 }
 
-fn structure_name(s: seigyo::pid::Structure) -> &'static str {
-    use seigyo::pid::Structure;
-    match s {
-        Structure::Pid => "pid",
-        Structure::PiD => "pi-d",
-        Structure::IPd => "i-pd",
-        Structure::TwoDof { .. } => "2dof",
-    }
-}
-
 /// Parses `re`, `re+imj` or `re-imj`.
 fn parse_complex(t: &str) -> Option<C64> {
     let t = t.trim();
@@ -3206,9 +3196,7 @@ fn sweep_cmd(
     delays: Option<&str>,
     filter_hz: Option<f64>,
 ) -> Out {
-    use seigyo::pid::{
-        Placement, pole_placement_delay_sweep, pole_placement_sweep, pole_placement_sweep_filtered,
-    };
+    use seigyo::pid::{Placement, pole_placement_delay_sweep, pole_placement_sweep};
     if what != "pole-placement" {
         return Err(usage(format!("unknown sweep '{what}' (pole-placement)")));
     }
@@ -3219,12 +3207,8 @@ fn sweep_cmd(
         )));
     }
     let g = parse_model(plant)?;
-    let sw = match filter_hz {
-        Some(f) => {
-            pole_placement_sweep_filtered(&g, pl, from, to, step, 2, &seigyo::pid::lowpass2(f)?)?
-        }
-        None => pole_placement_sweep(&g, pl, from, to, step, 2)?,
-    };
+    let filter = filter_hz.map(seigyo::pid::lowpass2).transpose()?;
+    let sw = pole_placement_sweep(&g, pl, (from, to, step), 2, filter.as_ref())?;
     let per_delay = match delays {
         None => None,
         Some(d) => {
@@ -3249,18 +3233,9 @@ fn sweep_cmd(
             )?)
         }
     };
-    let v = json!({
-        "f_hz": sw.f_hz, "kp": sw.kp, "ki": sw.ki, "kd": sw.kd, "tau_d": sw.tau_d,
-        "closed_loop_stable": sw.closed_loop_stable,
-        "sign_changes_hz": {"kp": sw.sign_changes_hz[0], "ki": sw.sign_changes_hz[1], "kd": sw.sign_changes_hz[2], "tau_d": sw.sign_changes_hz[3]},
-        "asymptote_hz": sw.asymptote_hz, "admissible_hz": sw.admissible_hz,
-        "filter_hz": filter_hz,
-        "delays": per_delay.as_ref().map(|ls| ls.iter().map(|l| json!({
-            "delay_s": l.delay_s,
-            "sign_changes_hz": {"kp": l.sign_changes_hz[0], "ki": l.sign_changes_hz[1], "kd": l.sign_changes_hz[2], "tau_d": l.sign_changes_hz[3]},
-            "asymptote_hz": l.asymptote_hz, "admissible_hz": l.admissible_hz,
-        })).collect::<Vec<_>>()),
-    });
+    let mut v = serde_json::to_value(&sw).map_err(internal)?;
+    v["filter_hz"] = json!(filter_hz);
+    v["delays"] = serde_json::to_value(&per_delay).map_err(internal)?;
     let list = |v: &[f64]| {
         if v.is_empty() {
             "none".to_string()
@@ -3274,9 +3249,12 @@ fn sweep_cmd(
         fmt(to),
         fmt(step)
     );
-    s += &format!("asymptote (d1 = 0): {} Hz\n", list(&sw.asymptote_hz));
+    s += &format!("asymptote (d1 = 0): {} Hz\n", list(&sw.limits.asymptote_hz));
     for (name, k) in ["Kp", "Ki", "Kd", "tau_d"].iter().zip(0..4) {
-        s += &format!("{name} = 0 at: {} Hz\n", list(&sw.sign_changes_hz[k]));
+        s += &format!(
+            "{name} = 0 at: {} Hz\n",
+            list(&sw.limits.sign_changes_hz[k])
+        );
     }
     let intervals = |iv: &[[f64; 2]]| {
         if iv.is_empty() {
@@ -3288,15 +3266,15 @@ fn sweep_cmd(
                 .join(", ")
         }
     };
-    s += &format!("all four positive: {}", intervals(&sw.admissible_hz));
+    s += &format!("all four positive: {}", intervals(&sw.limits.admissible_hz));
     if let Some(ls) = &per_delay {
         s += "\ndelay (s)   asymptote (Hz)   admissible (Hz)";
         for l in ls {
             s += &format!(
                 "\n{:<11} {:<16} {}",
                 fmt(l.delay_s),
-                list(&l.asymptote_hz),
-                intervals(&l.admissible_hz)
+                list(&l.limits.asymptote_hz),
+                intervals(&l.limits.admissible_hz)
             );
         }
     }

@@ -310,35 +310,10 @@ where
                         String::new()
                     }
                 } else {
-                    let a = v.abs();
-                    let v = if a < 1e-9 * (xr.1 - xr.0).abs() {
-                        0.0
-                    } else {
-                        v
-                    };
-                    let a = v.abs();
-                    if a != 0.0 && !(1e-3..1e5).contains(&a) {
-                        sci(v)
-                    } else {
-                        format!("{}", (v * 1e6).round() / 1e6)
-                    }
+                    tick(v, xr)
                 }
             };
-            let yfmt = |v: &f64| {
-                let v = if v.abs() < 1e-9 * (yr.1 - yr.0).abs() {
-                    0.0
-                } else {
-                    *v
-                };
-                let a = v.abs();
-                if a != 0.0 && !(1e-3..1e5).contains(&a) {
-                    sci(v)
-                } else {
-                    let r = (v * 1e6).round() / 1e6;
-                    // no "-0"
-                    format!("{}", if r == 0.0 { 0.0 } else { r })
-                }
-            };
+            let yfmt = |v: &f64| tick(*v, yr);
             chart
                 .configure_mesh()
                 .x_label_formatter(&xfmt)
@@ -719,6 +694,23 @@ pub fn nyquist_figure(title: &str, series: &[(String, Vec<f64>, Vec<f64>)]) -> F
     }
 }
 
+/// A tick label: 0 for values within rounding of zero (never "-0"), scientific notation outside
+/// `[1e-3, 1e5)`, else up to six decimals.
+fn tick(v: f64, range: (f64, f64)) -> String {
+    let v = if v.abs() < 1e-9 * (range.1 - range.0).abs() {
+        0.0
+    } else {
+        v
+    };
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e5).contains(&a) {
+        sci(v)
+    } else {
+        let r = (v * 1e6).round() / 1e6;
+        format!("{}", if r == 0.0 { 0.0 } else { r })
+    }
+}
+
 /// `v` in scientific notation with up to three significant digits and no trailing zeros (`1.5e-4`, `2e-4`):
 /// ticks a step apart must not print alike.
 fn sci(v: f64) -> String {
@@ -943,6 +935,8 @@ mod tests {
         assert_eq!(sci(2e-4), "2e-4");
         assert_eq!(sci(-2.25e-5), "-2.25e-5");
         assert_eq!(sci(3e7), "3e7");
+        assert_eq!(tick(-1e-17, (-1.0, 1.0)), "0");
+        assert_eq!(tick(0.25, (0.0, 1.0)), "0.25");
     }
 
     fn demo() -> Figure {

@@ -221,10 +221,9 @@ fn bench_sweep(c: &mut Criterion) {
             seigyo::pid::pole_placement_sweep(
                 black_box(&g),
                 seigyo::pid::Placement::Multiple,
-                1.0,
-                200.0,
-                0.1,
+                (1.0, 200.0, 0.1),
                 2,
+                None,
             )
             .unwrap()
         })

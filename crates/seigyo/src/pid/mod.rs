@@ -21,8 +21,8 @@ pub use optimize::{
     uncertainty_samples,
 };
 pub use placement::{
-    DelayLimits, Placement, PolePlacement, PoleSweep, lowpass2, pole_placement, pole_placement_at,
-    pole_placement_delay_sweep, pole_placement_sweep, pole_placement_sweep_filtered,
+    DelayLimits, Placement, PolePlacement, PoleSweep, SweepLimits, lowpass2, pole_placement,
+    pole_placement_at, pole_placement_delay_sweep, pole_placement_sweep,
 };
 pub use rules::{Rule, rule, ultimate_point, zn_ultimate};
 
@@ -87,6 +87,16 @@ pub enum Structure {
 }
 
 impl Structure {
+    /// The name used on the command line and in design files: `pid`, `pi-d`, `i-pd`, `2dof`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Structure::Pid => "pid",
+            Structure::PiD => "pi-d",
+            Structure::IPd => "i-pd",
+            Structure::TwoDof { .. } => "2dof",
+        }
+    }
+
     /// The set-point weights `(b, c)` of the structure.
     pub fn weights(self) -> (f64, f64) {
         match self {

@@ -286,6 +286,15 @@ pub struct PoleSweep {
     pub tau_d: Vec<f64>,
     /// Closed-loop stability of each design with the exact delay (Nyquist).
     pub closed_loop_stable: Vec<bool>,
+    /// Where the gains change sign and the admissible intervals.
+    #[serde(flatten)]
+    pub limits: SweepLimits,
+}
+
+/// The limits of a pole-placement sweep: where the gains change sign, where they pass through infinity,
+/// and where all four are positive (seed 000 §3.2).
+#[derive(Clone, Debug, Default)]
+pub struct SweepLimits {
     /// Frequencies (Hz) where each gain crosses zero, refined by bisection: `[kp, ki, kd, tau_d]`.
     pub sign_changes_hz: [Vec<f64>; 4],
     /// Frequencies (Hz) where the gains pass through infinity (`d1 = 0`: the controller's second pole at
@@ -295,31 +304,47 @@ pub struct PoleSweep {
     pub admissible_hz: Vec<[f64; 2]>,
 }
 
-/// Sweeps [`pole_placement`] (second-order controller) from `f_lo` to `f_hi` Hz in steps of `df`; every sign
-/// change and asymptote is located by bisection on the design itself, not to the grid's resolution.
+impl Serialize for SweepLimits {
+    /// `{"sign_changes_hz": {"kp": [..], "ki": [..], "kd": [..], "tau_d": [..]}, "asymptote_hz": [..],
+    /// "admissible_hz": [[lo, hi], ..]}`.
+    fn serialize<S: serde::Serializer>(&self, s: S) -> core::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        #[derive(Serialize)]
+        struct Signs<'a> {
+            kp: &'a [f64],
+            ki: &'a [f64],
+            kd: &'a [f64],
+            tau_d: &'a [f64],
+        }
+        let c = &self.sign_changes_hz;
+        let mut st = s.serialize_struct("SweepLimits", 3)?;
+        st.serialize_field(
+            "sign_changes_hz",
+            &Signs {
+                kp: &c[0],
+                ki: &c[1],
+                kd: &c[2],
+                tau_d: &c[3],
+            },
+        )?;
+        st.serialize_field("asymptote_hz", &self.asymptote_hz)?;
+        st.serialize_field("admissible_hz", &self.admissible_hz)?;
+        st.end()
+    }
+}
+
+/// Sweeps [`pole_placement`] (second-order controller) from `f_lo` to `f_hi` Hz in steps of `df`, with every
+/// design's closed-loop verdict with the exact delay (Nyquist), the optional `filter` in series (seed 000's
+/// 160 Hz low-pass; it is not part of the design). Every sign change and asymptote is located by bisection
+/// on the design itself, not to the grid's resolution.
 pub fn pole_placement_sweep(
     g: &Tf,
     placement: Placement,
-    f_lo: f64,
-    f_hi: f64,
-    df: f64,
+    (f_lo, f_hi, df): (f64, f64, f64),
     pade_order: usize,
+    filter: Option<&Tf>,
 ) -> Result<PoleSweep> {
-    sweep(g, placement, f_lo, f_hi, df, pade_order, true, None)
-}
-
-/// [`pole_placement_sweep`] with a filter in series with each design for its exact-delay stability verdict
-/// (seed 000's 160 Hz low-pass; the filter is not part of the design).
-pub fn pole_placement_sweep_filtered(
-    g: &Tf,
-    placement: Placement,
-    f_lo: f64,
-    f_hi: f64,
-    df: f64,
-    pade_order: usize,
-    filter: &Tf,
-) -> Result<PoleSweep> {
-    sweep(g, placement, f_lo, f_hi, df, pade_order, true, Some(filter))
+    sweep(g, placement, f_lo, f_hi, df, pade_order, true, filter)
 }
 
 /// The limits of a sweep (sign changes, asymptotes, admissible intervals) for one delay.
@@ -327,12 +352,9 @@ pub fn pole_placement_sweep_filtered(
 pub struct DelayLimits {
     /// The plant's delay (s).
     pub delay_s: f64,
-    /// `[kp, ki, kd, tau_d]` sign changes (Hz).
-    pub sign_changes_hz: [Vec<f64>; 4],
-    /// Asymptotes (Hz).
-    pub asymptote_hz: Vec<f64>,
-    /// Intervals where all four are positive (Hz).
-    pub admissible_hz: Vec<[f64; 2]>,
+    /// The sweep's limits at that delay.
+    #[serde(flatten)]
+    pub limits: SweepLimits,
 }
 
 /// How the sweep's limits move with the plant's delay (seed 000 Fig. 8): the plant's delay replaced by each
@@ -364,9 +386,7 @@ pub fn pole_placement_delay_sweep(
             let sw = sweep(&gt, placement, f_lo, f_hi, df, pade_order, false, None)?;
             Ok(DelayLimits {
                 delay_s: tau,
-                sign_changes_hz: sw.sign_changes_hz,
-                asymptote_hz: sw.asymptote_hz,
-                admissible_hz: sw.admissible_hz,
+                limits: sw.limits,
             })
         })
         .collect()
@@ -390,8 +410,17 @@ fn sweep(
     }
     let two_pi = 2.0 * core::f64::consts::PI;
     let n = ((f_hi - f_lo) / df).round() as usize + 1;
+    // the Padé model is the same at every frequency: made once
+    let (ng, dg) = pade_model(g, pade_order)?;
     let design = |hz: f64| -> Result<[f64; 5]> {
-        let d = pole_placement(g, placement, two_pi * hz, pade_order)?;
+        let wp = two_pi * hz;
+        if !(wp > 0.0 && wp.is_finite()) {
+            return Err(Error::InvalidInput(format!(
+                "the pole frequency must be positive, got {wp}"
+            )));
+        }
+        let target = placement.polynomial(2 * dg.degree(), wp)?;
+        let d = place(&ng, &dg, &target, pade_order)?;
         match (d.kp, d.ki, d.kd, d.tau_d) {
             (Some(kp), Some(ki), Some(kd), Some(td)) => Ok([kp, ki, kd, td, d.den[1]]),
             _ => Err(Error::Unsupported(
@@ -406,9 +435,7 @@ fn sweep(
         kd: Vec::with_capacity(n),
         tau_d: Vec::with_capacity(n),
         closed_loop_stable: Vec::with_capacity(n),
-        sign_changes_hz: Default::default(),
-        asymptote_hz: Vec::new(),
-        admissible_hz: Vec::new(),
+        limits: SweepLimits::default(),
     };
     let mut prev: Option<(f64, [f64; 5])> = None;
     let refine = |which: usize, mut a: f64, mut b: f64| -> Result<f64> {
@@ -454,7 +481,7 @@ fn sweep(
             let asym = (pd[4] > 0.0) != (d[4] > 0.0);
             if asym {
                 let a = refine(4, ph, hz)?;
-                out.asymptote_hz.push(a);
+                out.limits.asymptote_hz.push(a);
                 last_event = last_event.max(a);
             }
             for k in 0..4 {
@@ -463,12 +490,13 @@ fn sweep(
                     let z = refine(k, ph, hz)?;
                     let through_infinity = asym
                         && out
+                            .limits
                             .asymptote_hz
                             .last()
                             .map(|a| (a - z).abs() < 1e-6 * z)
                             .unwrap_or(false);
                     if !through_infinity {
-                        out.sign_changes_hz[k].push(z);
+                        out.limits.sign_changes_hz[k].push(z);
                     }
                     last_event = last_event.max(z);
                 }
@@ -478,7 +506,7 @@ fn sweep(
         match (all_pos, open_lo) {
             (true, None) => open_lo = Some(if i == 0 { hz } else { last_event }),
             (false, Some(lo)) => {
-                out.admissible_hz.push([lo, last_event]);
+                out.limits.admissible_hz.push([lo, last_event]);
                 open_lo = None;
             }
             _ => {}
@@ -486,7 +514,7 @@ fn sweep(
         prev = Some((hz, d));
     }
     if let Some(lo) = open_lo {
-        out.admissible_hz.push([lo, f_hi]);
+        out.limits.admissible_hz.push([lo, f_hi]);
     }
     Ok(out)
 }
@@ -635,24 +663,33 @@ mod tests {
     #[test]
     fn seed_000_sweep() {
         let g = parse("0.4*exp(-0.008*s)").unwrap();
-        let sw = pole_placement_sweep(&g, Placement::Multiple, 1.0, 200.0, 0.1, 2).unwrap();
+        let sw = pole_placement_sweep(&g, Placement::Multiple, (1.0, 200.0, 0.1), 2, None).unwrap();
         assert_eq!(sw.f_hz.len(), 1991);
         let asym =
             (3f64.sqrt() * (1.0 + 2f64.sqrt()) - 3.0) / 0.008 / (2.0 * core::f64::consts::PI);
-        assert_eq!(sw.asymptote_hz.len(), 1);
+        assert_eq!(sw.limits.asymptote_hz.len(), 1);
         assert!(
-            (sw.asymptote_hz[0] - asym).abs() < 1e-6,
+            (sw.limits.asymptote_hz[0] - asym).abs() < 1e-6,
             "{:?} vs {asym}",
-            sw.asymptote_hz
+            sw.limits.asymptote_hz
         );
         let td0 = 2.0 * 3f64.sqrt() / 0.008 / (2.0 * core::f64::consts::PI);
-        assert_eq!(sw.admissible_hz.len(), 1, "{:?}", sw.admissible_hz);
-        let [lo, hi] = sw.admissible_hz[0];
+        assert_eq!(
+            sw.limits.admissible_hz.len(),
+            1,
+            "{:?}",
+            sw.limits.admissible_hz
+        );
+        let [lo, hi] = sw.limits.admissible_hz[0];
         assert!(
             (lo - 27.6534).abs() < 1e-3 && (hi - td0).abs() < 1e-6,
             "{lo} {hi}"
         );
-        assert!(sw.sign_changes_hz[3].iter().any(|f| (f - td0).abs() < 1e-6));
+        assert!(
+            sw.limits.sign_changes_hz[3]
+                .iter()
+                .any(|f| (f - td0).abs() < 1e-6)
+        );
         // the exact-delay verdict: designs at 40 and 50 Hz are stable, at 70 Hz not
         let at = |hz: f64| sw.closed_loop_stable[((hz - 1.0) / 0.1).round() as usize];
         assert!(at(40.0) && at(50.0) && !at(70.0));
@@ -724,16 +761,19 @@ mod tests {
         let kp0 = 27.6534 * 0.008;
         for l in &lim {
             let tau = l.delay_s;
-            assert_eq!(l.asymptote_hz.len(), 1, "{l:?}");
-            assert!((l.asymptote_hz[0] * tau - asym).abs() < 1e-8, "{l:?}");
+            assert_eq!(l.limits.asymptote_hz.len(), 1, "{l:?}");
             assert!(
-                l.sign_changes_hz[3]
+                (l.limits.asymptote_hz[0] * tau - asym).abs() < 1e-8,
+                "{l:?}"
+            );
+            assert!(
+                l.limits.sign_changes_hz[3]
                     .iter()
                     .any(|f| (f * tau - td0).abs() < 1e-8),
                 "{l:?}"
             );
-            assert_eq!(l.admissible_hz.len(), 1, "{l:?}");
-            let [lo, hi] = l.admissible_hz[0];
+            assert_eq!(l.limits.admissible_hz.len(), 1, "{l:?}");
+            let [lo, hi] = l.limits.admissible_hz[0];
             assert!(
                 (lo * tau - kp0).abs() < 1e-5 && (hi * tau - td0).abs() < 1e-8,
                 "{l:?}"
@@ -741,8 +781,8 @@ mod tests {
         }
         // with the 160 Hz series filter the 40 and 50 Hz designs stay stable, 70 Hz does not
         let f = lowpass2(160.0).unwrap();
-        let sw = pole_placement_sweep_filtered(&g, Placement::Multiple, 40.0, 70.0, 10.0, 2, &f)
-            .unwrap();
+        let sw =
+            pole_placement_sweep(&g, Placement::Multiple, (40.0, 70.0, 10.0), 2, Some(&f)).unwrap();
         assert_eq!(sw.closed_loop_stable, vec![true, true, true, false]);
     }
 
