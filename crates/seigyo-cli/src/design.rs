@@ -1240,13 +1240,46 @@ fn figure(
         "bode" | "nyquist" => {
             let mut bs = Vec::new();
             let mut ns = Vec::new();
+            // one frequency range for all loops: the widest of their picture ranges
+            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+            for d in ds {
+                let (a, b) = seigyo::freq::plot_range(&d.open_loop);
+                lo = lo.min(a);
+                hi = hi.max(b);
+            }
+            let mut marks = seigyo_plot::BodeMarks::default();
             for d in ds {
                 let l = d.open_loop.clone();
-                let w = seigyo::freq::auto_grid(&l);
+                let w = seigyo::freq::grid_between(&l, lo, hi);
+                let mut label = d.name.clone();
                 if kind == "bode" {
+                    // several loops: the margins go into the legend, the crossovers are marked unlabelled
+                    if let Ok(mut mk) = bode_marks(&l, 1.0) {
+                        if ds.len() > 1 {
+                            let texts: Vec<String> = mk
+                                .gain_crossovers
+                                .iter()
+                                .take(1)
+                                .chain(mk.phase_crossovers.iter())
+                                .map(|m| m.2.clone())
+                                .collect();
+                            if !texts.is_empty() {
+                                label = format!("{} ({})", d.name, texts.join(", "));
+                            }
+                            for m in mk
+                                .gain_crossovers
+                                .iter_mut()
+                                .chain(mk.phase_crossovers.iter_mut())
+                            {
+                                m.2.clear();
+                            }
+                        }
+                        marks.gain_crossovers.extend(mk.gain_crossovers);
+                        marks.phase_crossovers.extend(mk.phase_crossovers);
+                    }
                     let b = seigyo::freq::bode(&l, &w).map_err(e)?;
                     bs.push(seigyo_plot::BodeSeries {
-                        label: d.name.clone(),
+                        label,
                         w,
                         mag_db: b.mag_db,
                         phase_deg: b.phase_deg,
@@ -1259,7 +1292,7 @@ fn figure(
             let t = title(format!("Loops on {g}"));
             (
                 if kind == "bode" {
-                    seigyo_plot::bode_figure(&t, &bs, false, &seigyo_plot::BodeMarks::default())
+                    seigyo_plot::bode_figure(&t, &bs, false, &marks)
                 } else {
                     seigyo_plot::nyquist_figure(&t, &ns)
                 },
@@ -1661,4 +1694,28 @@ pub(crate) fn pade_figure(
         None,
         vec![],
     ))
+}
+
+/// The margins of the loop `l` as Bode marks (frequencies scaled by `k`: 1 for rad/s, `1/(2 pi)` for Hz):
+/// every gain crossover with its phase margin, the limiting phase crossover with the gain margin.
+pub(crate) fn bode_marks(l: &Tf, k: f64) -> Result<seigyo_plot::BodeMarks, seigyo::Error> {
+    let m = seigyo::freq::margins(l)?;
+    let mut marks = seigyo_plot::BodeMarks::default();
+    for c in &m.crossings.gain {
+        // the marker sits on the plotted (unwrapped) phase: read it there
+        let ph = seigyo::freq::bode(l, &[c.w_rad_s])
+            .map(|b| b.phase_deg[0])
+            .unwrap_or(c.phase_margin_deg - 180.0);
+        marks.gain_crossovers.push((
+            c.w_rad_s * k,
+            ph,
+            format!("PM {:.1} deg", c.phase_margin_deg),
+        ));
+    }
+    if let (Some(wp), Some(gm)) = (m.phase_crossover_rad_s, m.gain_margin_db) {
+        marks
+            .phase_crossovers
+            .push((wp * k, -gm, format!("GM {gm:.1} dB")));
+    }
+    Ok(marks)
 }

@@ -2867,7 +2867,7 @@ fn plot_cmd(
     size: Option<&str>,
     (placement, delays, controller): (&str, &str, Option<&str>),
 ) -> Out {
-    use seigyo_plot::{BodeMarks, BodeSeries, Marker};
+    use seigyo_plot::{BodeSeries, Marker};
     let ext = out
         .extension()
         .and_then(|x| x.to_str())
@@ -2886,51 +2886,19 @@ fn plot_cmd(
     // A loop with dead time: show the phase roll-off without a useless tail (up to ten times the highest
     // crossover, unless --w-max is given).
     let plot_grid = |g: &Tf| -> Result<Vec<f64>, Failure> {
-        let w = grid(g, r)?;
-        if r.w_max.is_some() || g.delays().is_empty() {
-            return Ok(w);
+        if r.w_min.is_some() || r.w_max.is_some() || r.points.is_some() {
+            return grid(g, r);
         }
-        let m = freq::margins(g)?;
-        let top = m
-            .crossings
-            .gain
-            .iter()
-            .map(|c| c.w_rad_s)
-            .chain(m.crossings.phase.first().map(|c| c.w_rad_s))
-            .fold(0.0f64, f64::max);
-        if top > 0.0 && 10.0 * top < *w.last().unwrap_or(&0.0) {
-            Ok(freq::grid_between(g, w[0], 10.0 * top))
-        } else {
-            Ok(w)
-        }
+        let (lo, hi) = freq::plot_range(g);
+        Ok(freq::grid_between(g, lo, hi))
     };
     let mut fig = match kind {
         "bode" => {
             let g = parse_model(e)?;
             let w = plot_grid(&g)?;
             let b = freq::bode(&g, &w)?;
-            let m = freq::margins(&g)?;
             let k = if r.hz { 1.0 / two_pi } else { 1.0 };
-            let mut marks = BodeMarks::default();
-            for c in &m.crossings.gain {
-                marks.gain_crossovers.push((
-                    c.w_rad_s * k,
-                    c.phase_margin_deg - 180.0,
-                    format!("PM {:.1} deg", c.phase_margin_deg),
-                ));
-            }
-            if let (Some(wp), Some(gm)) = (m.phase_crossover_rad_s, m.gain_margin_db) {
-                marks
-                    .phase_crossovers
-                    .push((wp * k, -gm, format!("GM {gm:.1} dB")));
-            }
-            // phase markers must sit on the plotted (unwrapped) phase: read it there
-            for gc in &mut marks.gain_crossovers {
-                let wc = gc.0 / k;
-                if let Ok(bb) = freq::bode(&g, &[wc]) {
-                    gc.1 = bb.phase_deg[0];
-                }
-            }
+            let marks = design::bode_marks(&g, k)?;
             seigyo_plot::bode_figure(
                 &format!("Bode: {g}"),
                 &[BodeSeries {

@@ -1752,6 +1752,21 @@ fn design_files() {
         let md = std::fs::read_to_string(out.join("report.md")).unwrap();
         for f in results["figures"].as_array().unwrap() {
             let f = f.as_str().unwrap();
+            // every figure: finite coordinates, labelled axes with units
+            let svg = std::fs::read_to_string(out.join(f)).unwrap();
+            assert!(
+                !svg.contains("NaN") && !svg.contains("inf\""),
+                "{stem}/{f}: non-finite coordinates"
+            );
+            assert!(
+                svg.contains("(s)")
+                    || svg.contains("(rad/s)")
+                    || svg.contains("(1/s)")
+                    || svg.contains("(Hz)")
+                    || svg.contains("a_i")
+                    || svg.contains("gain K"),
+                "{stem}/{f}: no axis unit"
+            );
             assert!(
                 md.contains(&format!("]({f})")) && out.join(f).exists(),
                 "{f}"

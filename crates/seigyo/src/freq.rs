@@ -99,6 +99,31 @@ pub fn auto_grid(g: &Tf) -> Vec<f64> {
     grid_between(g, lo, hi)
 }
 
+/// The frequency range for a picture of the loop `l`: [`default_range`], but for a loop with dead time it
+/// ends at ten times the highest crossover (gain crossovers and the first phase crossover), where the
+/// delay's phase roll-off is already plain; beyond it the phase only keeps falling.
+pub fn plot_range(l: &Tf) -> (f64, f64) {
+    let (lo, hi) = default_range(l);
+    if l.delays().is_empty() {
+        return (lo, hi);
+    }
+    let top = match margins(l) {
+        Ok(m) => m
+            .crossings
+            .gain
+            .iter()
+            .map(|c| c.w_rad_s)
+            .chain(m.crossings.phase.first().map(|c| c.w_rad_s))
+            .fold(0.0f64, f64::max),
+        Err(_) => 0.0,
+    };
+    if top > 0.0 && 10.0 * top < hi && 10.0 * top > lo {
+        (lo, 10.0 * top)
+    } else {
+        (lo, hi)
+    }
+}
+
 /// The automatic grid of [`auto_grid`] restricted to `[lo, hi]`.
 pub fn grid_between(g: &Tf, lo: f64, hi: f64) -> Vec<f64> {
     let decades = (hi / lo).log10().max(0.0);
