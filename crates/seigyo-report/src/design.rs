@@ -228,8 +228,8 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
                 .iter()
                 .map(|(k, [lo, hi])| format!("{k}={lo}:{hi}"))
                 .collect();
-            g_own = crate::uncertain_plants(plant_expr, &specs)
-                .map_err(|f| format!("design '{}': {}", d.name, f.message))?
+            g_own = crate::text::uncertain_plants(plant_expr, &specs)
+                .map_err(|f| format!("design '{}': {f}", d.name))?
                 .swap_remove(0);
             &g_own
         }
@@ -400,8 +400,8 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
                         .flatten()
                         .map(|(k, [lo, hi])| format!("{k}={lo}:{hi}"))
                         .collect();
-                    let plants = crate::uncertain_plants(plant_expr, &specs)
-                        .map_err(|f| format!("design '{}': {}", d.name, f.message))?;
+                    let plants = crate::text::uncertain_plants(plant_expr, &specs)
+                        .map_err(|f| format!("design '{}': {f}", d.name))?;
                     let input = match d.input.as_deref().unwrap_or("reference") {
                         "reference" => seigyo::pid::StepInput::Reference,
                         "disturbance" => seigyo::pid::StepInput::Disturbance,
@@ -504,9 +504,9 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
             );
             let shown = format!(
                 "Ac = {}, Bc = {}, Ba = {}",
-                crate::rounded_poly(ac.coeffs()),
-                crate::rounded_poly(bc.coeffs()),
-                crate::rounded_poly(ba.coeffs())
+                crate::text::rounded_poly(ac.coeffs()),
+                crate::text::rounded_poly(bc.coeffs()),
+                crate::text::rounded_poly(ba.coeffs())
             );
             // the loop with the exact delay: u = (Ba r - Bc y)/Ac, so y/r = (Ba/Bc) (C G/(1 + C G))
             let c = Tf::rational(bc.clone(), ac).map_err(e)?;
@@ -645,11 +645,64 @@ fn spec_rows(sp: &SpecFile, j: &Value, l: &Tf, stable: bool) -> Result<Value, se
 pub fn run(path: &Path, out: &Path) -> Result<(Value, String), (u8, String)> {
     let text = std::fs::read_to_string(path)
         .map_err(|x| (2, format!("cannot read {}: {x}", path.display())))?;
-    let f: File = toml::from_str(&text).map_err(|x| (2, format!("{}: {x}", path.display())))?;
+    let report = build(&text, &path.display().to_string())?;
+    report.write(out)?;
+    let summary = format!(
+        "{} design(s), {} figure(s): {}",
+        report.results["designs"].as_array().map_or(0, |d| d.len()),
+        report.figures.len(),
+        out.join("report.html").display()
+    );
+    Ok((report.results, summary))
+}
+
+/// A built report, in memory.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// `results.json`.
+    pub results: Value,
+    /// `report.md` (figures referenced as `FILE.svg` beside it).
+    pub markdown: String,
+    /// `report.html`, self-contained (figures inline).
+    pub html: String,
+    /// The figures: `(file name, kind, SVG text)`.
+    pub figures: Vec<(String, String, String)>,
+}
+
+impl Report {
+    /// Writes `results.json`, `report.md` with the SVGs and `report.html` into `out` (created).
+    pub fn write(&self, out: &Path) -> Result<(), (u8, String)> {
+        std::fs::create_dir_all(out)
+            .map_err(|x| (2, format!("cannot create {}: {x}", out.display())))?;
+        let write = |name: &str, body: &str| -> Result<(), (u8, String)> {
+            std::fs::write(out.join(name), body)
+                .map_err(|x| (2, format!("cannot write {}: {x}", out.join(name).display())))
+        };
+        for (file, _, svg) in &self.figures {
+            write(file, svg)?;
+        }
+        write(
+            "results.json",
+            &serde_json::to_string_pretty(&self.results).unwrap_or_default(),
+        )?;
+        write("report.md", &self.markdown)?;
+        write("report.html", &self.html)
+    }
+}
+
+/// Builds the report of the design file `text` (`origin` names it in messages); errors are
+/// `(exit code, message)`: 2 for a bad file, 1 for a computation that cannot be done.
+pub fn build(text: &str, origin: &str) -> Result<Report, (u8, String)> {
+    struct Origin<'a>(&'a str);
+    impl Origin<'_> {
+        fn display(&self) -> &str {
+            self.0
+        }
+    }
+    let path = Origin(origin);
+    let f: File = toml::from_str(text).map_err(|x| (2, format!("{}: {x}", path.display())))?;
     let g = seigyo::expr::parse(&f.plant.expr)
         .map_err(|x| (2, format!("{}: [plant] expr: {x}", path.display())))?;
-    std::fs::create_dir_all(out)
-        .map_err(|x| (2, format!("cannot create {}: {x}", out.display())))?;
     let an = f.analysis.unwrap_or_default();
     let band = an.settling_band.unwrap_or(0.02);
     let rise = an.rise.unwrap_or([0.1, 0.9]);
@@ -741,12 +794,6 @@ pub fn run(path: &Path, out: &Path) -> Result<(Value, String), (u8, String)> {
         let svg =
             seigyo_plot::render_svg(&fig).map_err(|x| (1, format!("plot '{}': {x}", p.file)))?;
         let file = format!("{}.svg", p.file);
-        std::fs::write(out.join(&file), &svg).map_err(|x| {
-            (
-                2,
-                format!("cannot write {}: {x}", out.join(&file).display()),
-            )
-        })?;
         if let Some(mut d) = data {
             d["file"] = json!(file);
             sweeps.push(d);
@@ -759,14 +806,6 @@ pub fn run(path: &Path, out: &Path) -> Result<(Value, String), (u8, String)> {
         "figures": figures.iter().map(|f| f.0.clone()).collect::<Vec<_>>(),
         "sweeps": sweeps,
     });
-    let write = |name: &str, body: &str| -> Result<(), (u8, String)> {
-        std::fs::write(out.join(name), body)
-            .map_err(|x| (2, format!("cannot write {}: {x}", out.join(name).display())))
-    };
-    write(
-        "results.json",
-        &serde_json::to_string_pretty(&results).unwrap_or_default(),
-    )?;
     // The report: one list of tables and paragraphs, written as Markdown and as HTML.
     let num = |v: &Value| {
         v.as_f64()
@@ -1065,22 +1104,19 @@ pub fn run(path: &Path, out: &Path) -> Result<(Value, String), (u8, String)> {
         html += &format!("<figure>{body}</figure>\n");
     }
     html += "</body></html>\n";
-    write("report.md", &md)?;
-    write("report.html", &html)?;
-    let summary = format!(
-        "{} design(s), {} figure(s): {}",
-        designs.len(),
-        figures.len(),
-        out.join("report.html").display()
-    );
-    Ok((results, summary))
+    Ok(Report {
+        results,
+        markdown: md,
+        html,
+        figures,
+    })
 }
 
 /// A JSON value with its numbers to 6 significant digits (for the report's text).
 fn short(v: &Value) -> String {
     match v {
         Value::Array(a) => format!("[{}]", a.iter().map(short).collect::<Vec<_>>().join(", ")),
-        Value::Number(n) => n.as_f64().map_or(n.to_string(), crate::fmt),
+        Value::Number(n) => n.as_f64().map_or(n.to_string(), crate::text::fmt),
         other => other.to_string(),
     }
 }
@@ -1126,7 +1162,7 @@ fn param_grid(p: &PlotSpec) -> Result<(String, Vec<f64>), String> {
 
 /// A parameter name substituted into an expression must occur in it as a name.
 fn check_param(expr: &str, name: &str) -> Result<(), String> {
-    if crate::substitute(expr, name, 1.0) == expr {
+    if crate::text::substitute(expr, name, 1.0) == expr {
         return Err(format!(
             "the parameter '{name}' does not appear in \"{expr}\""
         ));
@@ -1375,7 +1411,7 @@ fn figure(
                 return Err(format!("count must be 1 to 20, got {count}"));
             }
             let family = |v: f64| -> seigyo::Result<seigyo::delay::QuasiPoly> {
-                let t = seigyo::expr::parse(&crate::substitute(q, &name, v))?;
+                let t = seigyo::expr::parse(&crate::text::substitute(q, &name, v))?;
                 if t.den().as_poly().is_none_or(|d| d.degree() > 0) {
                     return Err(seigyo::Error::InvalidInput(format!(
                         "the characteristic \"{q}\" must be a quasi-polynomial (no denominator)"
@@ -1446,7 +1482,7 @@ fn figure(
             let (mut lo, mut hi) = (Vec::new(), Vec::new());
             let mut rows = Vec::new();
             for &v in &values {
-                let t = seigyo::expr::parse(&crate::substitute(expr, &name, v)).map_err(e)?;
+                let t = seigyo::expr::parse(&crate::text::substitute(expr, &name, v)).map_err(e)?;
                 let sg = seigyo::freq::stable_gains(&t).map_err(e)?;
                 // the interval containing small positive gains (or the first)
                 let iv = sg
@@ -1565,7 +1601,7 @@ fn figure(
 }
 
 /// The pole-placement sweep figure (seed 000 Fig. 7) of `g` (shared by `seigyo plot sweep`).
-pub(crate) fn sweep_figure(
+pub fn sweep_figure(
     g: &Tf,
     placement: &str,
 ) -> Result<(seigyo_plot::Figure, seigyo::pid::PoleSweep), seigyo::Error> {
@@ -1583,7 +1619,7 @@ pub(crate) fn sweep_figure(
 }
 
 /// The coefficient diagram of `P(s)` (shared by `seigyo plot cdm`).
-pub(crate) fn diagram_figure(p: &Poly, title: &str) -> Result<seigyo_plot::Figure, seigyo::Error> {
+pub fn diagram_figure(p: &Poly, title: &str) -> Result<seigyo_plot::Figure, seigyo::Error> {
     let a = seigyo::cdm::analyze(p)?;
     let mut asc = a.coeffs.clone();
     asc.reverse();
@@ -1597,7 +1633,7 @@ pub(crate) fn diagram_figure(p: &Poly, title: &str) -> Result<seigyo_plot::Figur
 
 /// The admissible pole frequencies against the delay (seed 000 Fig. 8), shared by `seigyo plot delays` and
 /// design files.
-pub(crate) fn delays_figure(
+pub fn delays_figure(
     g: &Tf,
     pl: seigyo::pid::Placement,
     placement: &str,
@@ -1630,7 +1666,7 @@ pub(crate) fn delays_figure(
 
 /// The rightmost characteristic root of a Smith predictor loop against the delay mismatch, with the exact
 /// stable range and the seed 002 bound marked (shared by `seigyo plot smith` and design files).
-pub(crate) fn smith_figure(
+pub fn smith_figure(
     g: &Tf,
     sp: &seigyo::smith::SmithPredictor,
 ) -> Result<seigyo_plot::Figure, seigyo::Error> {
@@ -1675,10 +1711,7 @@ pub(crate) fn smith_figure(
 
 /// The exact step response of `g` against those of its Padé models of orders 1, 2 and 4 (shared by
 /// `seigyo plot pade` and design files).
-pub(crate) fn pade_figure(
-    g: &Tf,
-    horizon: Option<f64>,
-) -> Result<seigyo_plot::Figure, seigyo::Error> {
+pub fn pade_figure(g: &Tf, horizon: Option<f64>) -> Result<seigyo_plot::Figure, seigyo::Error> {
     let roots = seigyo::stability::characteristic_roots(g.den(), 3)?;
     let h = horizon.unwrap_or_else(|| seigyo::time::auto_horizon(g, roots.spectral_abscissa));
     let exact = seigyo::time::step(g, h, 1000)?;
@@ -1698,7 +1731,7 @@ pub(crate) fn pade_figure(
 
 /// The margins of the loop `l` as Bode marks (frequencies scaled by `k`: 1 for rad/s, `1/(2 pi)` for Hz):
 /// every gain crossover with its phase margin, the limiting phase crossover with the gain margin.
-pub(crate) fn bode_marks(l: &Tf, k: f64) -> Result<seigyo_plot::BodeMarks, seigyo::Error> {
+pub fn bode_marks(l: &Tf, k: f64) -> Result<seigyo_plot::BodeMarks, seigyo::Error> {
     let m = seigyo::freq::margins(l)?;
     let mut marks = seigyo_plot::BodeMarks::default();
     for c in &m.crossings.gain {

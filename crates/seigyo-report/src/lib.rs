@@ -1,0 +1,8 @@
+//! seigyo's shared front-end layer, used by the command line and the studio: design files and their
+//! reports ([`design`]), generated runtime code ([`codegen`]), numbers and parameters in text ([`text`]).
+//! It computes no control theory itself: every number comes from the `seigyo` core, every figure from
+//! `seigyo-plot`.
+
+pub mod codegen;
+pub mod design;
+pub mod text;
