@@ -22,56 +22,56 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 use seigyo::{Poly, Tf};
 
 /// The file.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize, Default, Clone)]
 #[serde(deny_unknown_fields)]
-struct File {
-    title: Option<String>,
+pub struct File {
+    pub title: Option<String>,
     /// Text (Markdown paragraphs) printed under the title.
-    notes: Option<String>,
-    plant: PlantSpec,
-    analysis: Option<AnalysisSpec>,
+    pub notes: Option<String>,
+    pub plant: PlantSpec,
+    pub analysis: Option<AnalysisSpec>,
     /// Specifications: checked on every design, and the constraints of `rule = "spec"`.
-    spec: Option<SpecFile>,
+    pub spec: Option<SpecFile>,
     #[serde(default)]
-    design: Vec<DesignSpec>,
+    pub design: Vec<DesignSpec>,
     #[serde(default)]
-    plot: Vec<PlotSpec>,
+    pub plot: Vec<PlotSpec>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize, Default, Clone)]
 #[serde(deny_unknown_fields)]
-struct PlantSpec {
-    expr: String,
+pub struct PlantSpec {
+    pub expr: String,
 }
 
 /// How the step metrics are defined (conventions.md: `stepinfo`).
-#[derive(Debug, Deserialize, Default)]
+#[derive(Debug, Deserialize, Serialize, Default, Clone)]
 #[serde(deny_unknown_fields)]
-struct AnalysisSpec {
+pub struct AnalysisSpec {
     /// Settling band (fraction of the step), default 0.02; the seeds use 0.05.
-    settling_band: Option<f64>,
+    pub settling_band: Option<f64>,
     /// Rise-time thresholds, default `[0.1, 0.9]`.
-    rise: Option<[f64; 2]>,
+    pub rise: Option<[f64; 2]>,
     /// How many closed-loop roots are listed per design (default 6).
-    roots: Option<usize>,
+    pub roots: Option<usize>,
 }
 
-#[derive(Debug, Deserialize, Default, Clone)]
+#[derive(Debug, Deserialize, Serialize, Default, Clone)]
 #[serde(deny_unknown_fields)]
-struct SpecFile {
-    overshoot_pct: Option<f64>,
-    rise_time: Option<f64>,
-    settling_time: Option<f64>,
-    pm_deg: Option<f64>,
-    gm_db: Option<f64>,
-    ms: Option<f64>,
-    u_max: Option<f64>,
+pub struct SpecFile {
+    pub overshoot_pct: Option<f64>,
+    pub rise_time: Option<f64>,
+    pub settling_time: Option<f64>,
+    pub pm_deg: Option<f64>,
+    pub gm_db: Option<f64>,
+    pub ms: Option<f64>,
+    pub u_max: Option<f64>,
 }
 
 impl SpecFile {
@@ -88,103 +88,110 @@ impl SpecFile {
     }
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize, Default, Clone)]
 #[serde(deny_unknown_fields)]
-struct DesignSpec {
-    name: String,
-    method: String,
+pub struct DesignSpec {
+    pub name: String,
+    pub method: String,
     /// This design's plant, when it is not `[plant]` (a mismatched or perturbed plant).
-    plant: Option<String>,
+    pub plant: Option<String>,
     /// What the seed (or an experiment) observed with this design, printed beside the prediction.
-    observed: Option<String>,
+    pub observed: Option<String>,
     // tune: rule options
-    alpha: Option<Vec<f64>>,
-    criterion: Option<String>,
-    input: Option<String>,
-    uncertain: Option<BTreeMap<String, [f64; 2]>>,
-    wc_rad_s: Option<f64>,
-    pm_deg: Option<f64>,
-    lambda: Option<f64>,
-    tau_c: Option<f64>,
-    n: Option<f64>,
-    fit: Option<String>,
-    chr_response: Option<String>,
-    chr_overshoot: Option<u32>,
+    pub alpha: Option<Vec<f64>>,
+    pub criterion: Option<String>,
+    pub input: Option<String>,
+    pub uncertain: Option<BTreeMap<String, [f64; 2]>>,
+    pub wc_rad_s: Option<f64>,
+    pub pm_deg: Option<f64>,
+    pub lambda: Option<f64>,
+    pub tau_c: Option<f64>,
+    pub n: Option<f64>,
+    pub fit: Option<String>,
+    pub chr_response: Option<String>,
+    pub chr_overshoot: Option<u32>,
     // pole placement
-    placement: Option<String>,
-    pole_hz: Option<f64>,
-    pade_order: Option<usize>,
-    filter_hz: Option<f64>,
+    pub placement: Option<String>,
+    pub pole_hz: Option<f64>,
+    pub pade_order: Option<usize>,
+    pub filter_hz: Option<f64>,
     // pid / tune
-    kp: Option<f64>,
-    ki: Option<f64>,
-    kd: Option<f64>,
-    tf: Option<f64>,
-    rule: Option<String>,
-    form: Option<String>,
+    pub kp: Option<f64>,
+    pub ki: Option<f64>,
+    pub kd: Option<f64>,
+    pub tf: Option<f64>,
+    pub rule: Option<String>,
+    pub form: Option<String>,
     // cdm
-    ac_deg: Option<usize>,
-    bc_deg: Option<usize>,
-    tau: Option<f64>,
-    tau_range: Option<[f64; 2]>,
-    integral: Option<bool>,
+    pub ac_deg: Option<usize>,
+    pub bc_deg: Option<usize>,
+    pub tau: Option<f64>,
+    pub tau_range: Option<[f64; 2]>,
+    pub integral: Option<bool>,
     // pid structure
-    structure: Option<String>,
-    b: Option<f64>,
-    c: Option<f64>,
+    pub structure: Option<String>,
+    pub b: Option<f64>,
+    pub c: Option<f64>,
     // smith
-    controller: Option<String>,
-    model: Option<String>,
-    imc_lambda: Option<f64>,
+    pub controller: Option<String>,
+    pub model: Option<String>,
+    pub imc_lambda: Option<f64>,
     // cdm: compare with the LQ servo matched to the same tau (seed 003 Table 7)
-    compare_lq: Option<bool>,
+    pub compare_lq: Option<bool>,
+    /// cdm: target stability indices `gamma_1..gamma_{n-1}` (default Manabe's standard form).
+    pub gamma: Option<Vec<f64>>,
+    /// cdm: a controller given by its coefficients (descending), analysed as it is instead of solved for.
+    pub ac: Option<Vec<f64>>,
+    /// cdm: see `ac`.
+    pub bc: Option<Vec<f64>>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize, Default, Clone)]
 #[serde(deny_unknown_fields)]
-struct PlotSpec {
-    kind: String,
-    file: String,
-    designs: Option<Vec<String>>,
-    placement: Option<String>,
+pub struct PlotSpec {
+    pub kind: String,
+    pub file: String,
+    pub designs: Option<Vec<String>>,
+    pub placement: Option<String>,
     /// Title (default: from the kind and the plant).
-    title: Option<String>,
+    pub title: Option<String>,
     /// Simulation horizon (s) of step, disturbance and digital plots.
-    horizon: Option<f64>,
+    pub horizon: Option<f64>,
     // roots: a characteristic quasi-polynomial in `s` and the parameter
-    characteristic: Option<String>,
+    pub characteristic: Option<String>,
     /// The swept parameter's name (roots, gain-limits).
-    parameter: Option<String>,
+    pub parameter: Option<String>,
     /// Its range `[lo, hi]`.
-    range: Option<[f64; 2]>,
+    pub range: Option<[f64; 2]>,
     /// Grid points over the range (default 60).
-    points: Option<usize>,
+    pub points: Option<usize>,
     /// Roots plotted per value (roots; default 4).
-    count: Option<usize>,
+    pub count: Option<usize>,
     /// gain-limits: the plant with the parameter (default the `[plant]` expression).
-    expr: Option<String>,
+    pub expr: Option<String>,
     // digital: sample time, output limits, a unit input disturbance from this time (s)
-    ts: Option<f64>,
-    limits: Option<[f64; 2]>,
-    disturbance_at: Option<f64>,
+    pub ts: Option<f64>,
+    pub limits: Option<[f64; 2]>,
+    pub disturbance_at: Option<f64>,
 }
 
-/// A designed controller with its loops (delay exact).
-struct Designed {
-    name: String,
+/// A designed controller with its loops (delay exact) and its results (`json`, as in `results.json`).
+#[derive(Clone, Debug)]
+pub struct Designed {
+    pub name: String,
     /// The plant this design was made for and is analysed on.
-    plant: Tf,
+    pub plant: Tf,
     /// A PID design's controller (for digital plots).
-    pid: Option<(seigyo::pid::Pid, seigyo::pid::Structure)>,
+    pub pid: Option<(seigyo::pid::Pid, seigyo::pid::Structure)>,
     /// A Smith predictor design (for mismatch plots).
-    smith: Option<seigyo::smith::SmithPredictor>,
+    pub smith: Option<seigyo::smith::SmithPredictor>,
     /// The loop for margins and Bode/Nyquist plots.
-    open_loop: Tf,
+    pub open_loop: Tf,
     /// Reference to output.
-    reference: Tf,
+    pub reference: Tf,
     /// Input disturbance to output.
-    disturbance: Tf,
-    json: Value,
+    pub disturbance: Tf,
+    pub json: Value,
 }
 
 fn err(msg: impl Into<String>) -> String {
@@ -468,9 +475,21 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
         "cdm" => {
             let (ap, bp, delay, note) =
                 seigyo::cdm::plant_polys(g, d.pade_order.unwrap_or(2)).map_err(e)?;
+            let given = match (&d.ac, &d.bc) {
+                (Some(a), Some(b)) => Some((a.clone(), b.clone())),
+                (None, None) => None,
+                _ => {
+                    return Err(format!(
+                        "design '{}': give both `ac` and `bc` (a controller to analyse), or neither (to solve)",
+                        d.name
+                    ));
+                }
+            };
             let tau = match (d.tau, d.tau_range) {
                 (Some(t), None) => [t, t],
                 (None, Some(r)) => r,
+                // analysing given coefficients needs no target
+                (None, None) if given.is_some() => [1.0, 1.0],
                 _ => {
                     return Err(err(format!(
                         "design '{}': cdm needs `tau` or `tau_range`",
@@ -479,19 +498,68 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
                 }
             };
             let spec = seigyo::cdm::DesignSpec {
-                ac_deg: d
-                    .ac_deg
-                    .ok_or_else(|| err(format!("design '{}': cdm needs `ac_deg`", d.name)))?,
-                bc_deg: d
-                    .bc_deg
-                    .ok_or_else(|| err(format!("design '{}': cdm needs `bc_deg`", d.name)))?,
+                ac_deg: match (d.ac_deg, &given) {
+                    (Some(k), _) => k,
+                    (None, Some((a, _))) => a.len().saturating_sub(1),
+                    (None, None) => {
+                        return Err(format!("design '{}': cdm needs `ac_deg`", d.name));
+                    }
+                },
+                bc_deg: match (d.bc_deg, &given) {
+                    (Some(k), _) => k,
+                    (None, Some((_, b))) => b.len().saturating_sub(1),
+                    (None, None) => {
+                        return Err(format!("design '{}': cdm needs `bc_deg`", d.name));
+                    }
+                },
                 integral: d.integral.unwrap_or(false),
                 fixed: vec![],
-                gamma: None,
+                gamma: d
+                    .gamma
+                    .as_ref()
+                    .map(|v| v.iter().map(|x| [*x, *x]).collect()),
                 tau,
             };
-            let (des, _) =
-                seigyo::cdm::design_and_report(&ap, &bp, delay, note, &spec, 300).map_err(e)?;
+            let des = match given {
+                None => {
+                    seigyo::cdm::design_and_report(&ap, &bp, delay, note, &spec, 300)
+                        .map_err(e)?
+                        .0
+                }
+                Some((a, b)) => {
+                    if a.is_empty() || b.is_empty() || a.iter().chain(&b).any(|x| !x.is_finite()) {
+                        return Err(format!(
+                            "design '{}': `ac` and `bc` must be nonempty lists of finite coefficients",
+                            d.name
+                        ));
+                    }
+                    let screen = seigyo::cdm::Screen {
+                        ap: ap.clone(),
+                        bp: bp.clone(),
+                        delay,
+                        spec,
+                        ac: Poly::new(a),
+                        bc: Poly::new(b),
+                        points: 300,
+                    };
+                    let v = screen.view().map_err(e)?;
+                    seigyo::cdm::Design {
+                        char_poly: v.analysis.coeffs.clone(),
+                        ac: v.ac,
+                        bc: v.bc,
+                        ba: v.ba,
+                        target_gamma: v.analysis.gamma.clone(),
+                        target_tau: v.analysis.tau,
+                        analysis: v.analysis,
+                        case: "given",
+                        method: "the given controller, analysed (not solved for)".into(),
+                        mismatch: 0.0,
+                        unknowns: 0,
+                        equations: 0,
+                        warnings: note.into_iter().collect(),
+                    }
+                }
+            };
             let comparison = if d.compare_lq.unwrap_or(false) {
                 Some(seigyo::cdm::compare_with_lq(&ap, &bp, &des, None, 1.0).map_err(e)?)
             } else {
@@ -701,59 +769,14 @@ pub fn build(text: &str, origin: &str) -> Result<Report, (u8, String)> {
     }
     let path = Origin(origin);
     let f: File = toml::from_str(text).map_err(|x| (2, format!("{}: {x}", path.display())))?;
-    let g = seigyo::expr::parse(&f.plant.expr)
-        .map_err(|x| (2, format!("{}: [plant] expr: {x}", path.display())))?;
-    let an = f.analysis.unwrap_or_default();
-    let band = an.settling_band.unwrap_or(0.02);
-    let rise = an.rise.unwrap_or([0.1, 0.9]);
-    if !(band > 0.0 && band < 1.0) {
-        return Err((
-            2,
-            format!(
-                "{}: [analysis] settling_band must be in (0, 1), got {band}",
-                path.display()
-            ),
-        ));
-    }
-    if !(rise[0] >= 0.0 && rise[0] < rise[1] && rise[1] <= 1.0) {
-        return Err((
-            2,
-            format!(
-                "{}: [analysis] rise must be [lo, hi] with 0 <= lo < hi <= 1, got {rise:?}",
-                path.display()
-            ),
-        ));
-    }
-    let roots = an.roots.unwrap_or(6);
-    if !(1..=50).contains(&roots) {
-        return Err((
-            2,
-            format!(
-                "{}: [analysis] roots must be 1 to 50, got {roots}",
-                path.display()
-            ),
-        ));
-    }
+    let (g, designs, step) = evaluate(&f, origin)?;
     let ctx = Ctx {
-        step: seigyo::time::StepOptions {
-            settling_band: band,
-            rise: (rise[0], rise[1]),
-        },
+        step,
         spec: f.spec.as_ref(),
-        roots,
+        roots: f.analysis.as_ref().and_then(|a| a.roots).unwrap_or(6),
         plant_expr: &f.plant.expr,
     };
-    let mut designs = Vec::new();
-    let mut names = BTreeMap::new();
-    for d in &f.design {
-        if names.insert(d.name.clone(), ()).is_some() {
-            return Err((
-                2,
-                format!("{}: two designs are named '{}'", path.display(), d.name),
-            ));
-        }
-        designs.push(design_one(&g, d, &ctx).map_err(|x| (1, format!("{}: {x}", path.display())))?);
-    }
+
     let title = f
         .title
         .clone()
@@ -1110,6 +1133,75 @@ pub fn build(text: &str, origin: &str) -> Result<Report, (u8, String)> {
         html,
         figures,
     })
+}
+
+/// Every design of a design file (no figures, no report): the controllers, their loops with the exact
+/// delays, and their results as in `results.json`. Also returns the file's plant and step definitions.
+pub fn evaluate(
+    f: &File,
+    origin: &str,
+) -> Result<(Tf, Vec<Designed>, seigyo::time::StepOptions), (u8, String)> {
+    struct Origin<'a>(&'a str);
+    impl Origin<'_> {
+        fn display(&self) -> &str {
+            self.0
+        }
+    }
+    let path = Origin(origin);
+    let g = seigyo::expr::parse(&f.plant.expr)
+        .map_err(|x| (2, format!("{}: [plant] expr: {x}", path.display())))?;
+    let an = f.analysis.clone().unwrap_or_default();
+    let band = an.settling_band.unwrap_or(0.02);
+    let rise = an.rise.unwrap_or([0.1, 0.9]);
+    if !(band > 0.0 && band < 1.0) {
+        return Err((
+            2,
+            format!(
+                "{}: [analysis] settling_band must be in (0, 1), got {band}",
+                path.display()
+            ),
+        ));
+    }
+    if !(rise[0] >= 0.0 && rise[0] < rise[1] && rise[1] <= 1.0) {
+        return Err((
+            2,
+            format!(
+                "{}: [analysis] rise must be [lo, hi] with 0 <= lo < hi <= 1, got {rise:?}",
+                path.display()
+            ),
+        ));
+    }
+    let roots = an.roots.unwrap_or(6);
+    if !(1..=50).contains(&roots) {
+        return Err((
+            2,
+            format!(
+                "{}: [analysis] roots must be 1 to 50, got {roots}",
+                path.display()
+            ),
+        ));
+    }
+    let ctx = Ctx {
+        step: seigyo::time::StepOptions {
+            settling_band: band,
+            rise: (rise[0], rise[1]),
+        },
+        spec: f.spec.as_ref(),
+        roots,
+        plant_expr: &f.plant.expr,
+    };
+    let mut designs = Vec::new();
+    let mut names = BTreeMap::new();
+    for d in &f.design {
+        if names.insert(d.name.clone(), ()).is_some() {
+            return Err((
+                2,
+                format!("{}: two designs are named '{}'", path.display(), d.name),
+            ));
+        }
+        designs.push(design_one(&g, d, &ctx).map_err(|x| (1, format!("{}: {x}", path.display())))?);
+    }
+    Ok((g, designs, ctx.step))
 }
 
 /// A JSON value with its numbers to 6 significant digits (for the report's text).
