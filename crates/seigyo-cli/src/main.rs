@@ -358,6 +358,20 @@ enum Cmd {
         controller: Option<String>,
     },
     /// Run a design file: `design FILE.toml -o DIR` writes results.json, report.md (+ SVGs) and report.html.
+    /// seigyo studio: the design app in the browser (a local server on 127.0.0.1 with an access token;
+    /// designs kept in SQLite). Prints the URL to open; stops with Ctrl-C.
+    Studio {
+        /// Port on 127.0.0.1 (0: any free port).
+        #[arg(long, default_value_t = 8750)]
+        port: u16,
+        /// The database file (default: $SEIGYO_STUDIO_DB, else $XDG_DATA_HOME/seigyo/studio.sqlite3, else
+        /// ~/.local/share/seigyo/studio.sqlite3).
+        #[arg(long)]
+        db: Option<std::path::PathBuf>,
+        /// Do not open a browser.
+        #[arg(long)]
+        no_open: bool,
+    },
     Design {
         /// The design file (TOML).
         file: std::path::PathBuf,
@@ -633,6 +647,9 @@ fn main() -> ExitCode {
         }
     };
     let json = cli.json;
+    if let Cmd::Studio { port, db, no_open } = cli.cmd {
+        return studio(port, db, no_open, json);
+    }
     match run(cli.cmd) {
         Ok((v, text)) => {
             let mut out = std::io::stdout().lock();
@@ -646,6 +663,58 @@ fn main() -> ExitCode {
         }
         Err(f) => report(f, json, None),
     }
+}
+
+/// `seigyo studio`: starts the server, prints where it is, waits for Ctrl-C.
+fn studio(port: u16, db: Option<std::path::PathBuf>, no_open: bool, json: bool) -> ExitCode {
+    let mut cfg = seigyo_studio::Config::new();
+    cfg.port = port;
+    if let Some(d) = db {
+        cfg.db = d;
+    }
+    let dbpath = cfg.db.display().to_string();
+    let running = match seigyo_studio::start(cfg) {
+        Ok(r) => r,
+        Err(message) => {
+            return report(
+                Failure {
+                    code: 2,
+                    kind: "studio".into(),
+                    message,
+                    partial: None,
+                },
+                json,
+                None,
+            );
+        }
+    };
+    let url = running.url();
+    {
+        let mut out = std::io::stdout().lock();
+        if json {
+            let _ = writeln!(
+                out,
+                "{}",
+                json!({"url": url, "base": running.base, "port": running.port, "token": running.token, "db": dbpath})
+            );
+        } else {
+            let _ = writeln!(
+                out,
+                "seigyo studio is running. Open this URL in your browser (it carries the access token):\n\n    {url}\n\ndesigns: {dbpath}\nstop with Ctrl-C"
+            );
+        }
+        let _ = out.flush();
+    }
+    if !no_open {
+        // best effort: a machine without a desktop just has the printed URL
+        let _ = std::process::Command::new("xdg-open")
+            .arg(&url)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn();
+    }
+    running.wait();
+    ExitCode::SUCCESS
 }
 
 fn report(f: Failure, json: bool, full: Option<String>) -> ExitCode {
@@ -885,6 +954,7 @@ fn run(cmd: Cmd) -> Out {
             size.as_deref(),
             (&placement, &delays, controller.as_deref()),
         ),
+        Cmd::Studio { .. } => Err(usage("studio runs from main".into())),
         Cmd::Design { file, out } => design::run(&file, &out).map_err(|(code, message)| Failure {
             code,
             kind: if code == 2 { "input" } else { "computation" }.into(),

@@ -185,6 +185,9 @@ pub struct Designed {
     pub pid: Option<(seigyo::pid::Pid, seigyo::pid::Structure)>,
     /// A Smith predictor design (for mismatch plots).
     pub smith: Option<seigyo::smith::SmithPredictor>,
+    /// The feedback controller as one rational transfer function `u = -C y` (for runtime code), when it is
+    /// one (not for a Smith predictor).
+    pub controller: Option<Tf>,
     /// The loop for margins and Bode/Nyquist plots.
     pub open_loop: Tf,
     /// Reference to output.
@@ -249,6 +252,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
     };
     let mut pid_of: Option<(seigyo::pid::Pid, seigyo::pid::Structure)> = None;
     let mut smith_of: Option<seigyo::smith::SmithPredictor> = None;
+    let mut controller_of: Option<Tf> = None;
     let need = |x: Option<f64>, key: &str| -> Result<f64, String> {
         x.ok_or_else(|| {
             err(format!(
@@ -279,6 +283,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
             let l = c.mul(g).map_err(e)?;
             let r = l.feedback_unity().map_err(e)?;
             let dist = g.feedback(&c).map_err(e)?;
+            controller_of = Some(c.clone());
             let shown = match (pp.kp, pp.ki, pp.kd, pp.tau_d) {
                 (Some(kp), Some(ki), Some(kd), Some(td)) => format!(
                     "Kp {kp:.4}, Ki {ki:.4}, Kd {kd:.4e}, tau_d {td:.4e}{}",
@@ -320,6 +325,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
             let st = structure(d)?;
             let lp = seigyo::pid::loops(g, &p, st).map_err(e)?;
             pid_of = Some((p.clone(), st));
+            controller_of = p.tf().ok();
             let sname = d.structure.as_deref().unwrap_or("pid");
             (
                 lp.open_loop,
@@ -462,6 +468,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
             };
             let lp = seigyo::pid::loops(g, &t.pid, st).map_err(e)?;
             pid_of = Some((t.pid.clone(), st));
+            controller_of = t.pid.tf().ok();
             (
                 lp.open_loop,
                 lp.reference,
@@ -578,6 +585,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
             );
             // the loop with the exact delay: u = (Ba r - Bc y)/Ac, so y/r = (Ba/Bc) (C G/(1 + C G))
             let c = Tf::rational(bc.clone(), ac).map_err(e)?;
+            controller_of = Some(c.clone());
             let l = c.mul(g).map_err(e)?;
             let dist = g.feedback(&c).map_err(e)?;
             let r = Tf::rational(ba, bc)
@@ -659,6 +667,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
         plant: g.clone(),
         pid: pid_of,
         smith: smith_of,
+        controller: controller_of,
         open_loop,
         reference,
         disturbance,

@@ -1,1 +1,687 @@
-pub fn x() {}
+//! seigyo studio: the CDMTOOL-style design app (seed 003 §3) as a local web app.
+//!
+//! Three screens (seed 003 Table 2): the **parameter screen** (plant as an expression or as `Ap`, `Bp`
+//! with a dead time; the method — CDM, PID rules, pole placement, Smith predictor — and its options), the
+//! **design screen** (coefficient diagram, steps, Bode with margins and the roots side by side; a selected
+//! parameter changed with +/- buttons whose step size is set by an indicator bar, a slider or a typed
+//! value; "calculation optimize" runs the method's solver, seed 003 Table 3) and the **results list**
+//! (saved designs with their key figures; open, rename, duplicate, delete, compare, export).
+//!
+//! The server ([`start`]) listens on 127.0.0.1 only and answers only requests that carry its access token
+//! (`?token=` or the `X-Seigyo-Token` header), name it in `Host` (no DNS rebinding) and, when they have an
+//! `Origin`, come from its own page. Bodies are limited to 256 KiB; every computation runs on a bounded
+//! pool with a deadline; designs are kept in SQLite ([`db`]). The server computes nothing itself: a
+//! document becomes a design of `seigyo_report::design` ([`compute`]), which calls the core.
+
+pub mod compute;
+pub mod db;
+pub mod model;
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::body::Bytes;
+use axum::extract::{DefaultBodyLimit, Path, Query, Request, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::middleware::{self, Next};
+use axum::response::{Html, IntoResponse, Response};
+use axum::routing::{get, post};
+use axum::{Json, Router};
+use serde::Deserialize;
+use serde_json::{Value, json};
+use tokio::sync::Semaphore;
+
+use crate::compute::Failure;
+use crate::db::{DbError, Store};
+use crate::model::{Doc, FieldError};
+
+/// How to start the studio.
+#[derive(Clone, Debug)]
+pub struct Config {
+    /// Port on 127.0.0.1 (0: any free port).
+    pub port: u16,
+    /// The database file.
+    pub db: PathBuf,
+    /// The access token (default: 32 random bytes, hex).
+    pub token: Option<String>,
+    /// Longest a computation may take before the request is answered with an error.
+    pub compute_deadline: Duration,
+}
+
+impl Config {
+    /// Port 8750, the default database, a random token, a 10 s deadline.
+    pub fn new() -> Config {
+        Config {
+            port: 8750,
+            db: default_db_path(),
+            token: None,
+            compute_deadline: Duration::from_secs(10),
+        }
+    }
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config::new()
+    }
+}
+
+/// `$SEIGYO_STUDIO_DB`, else `$XDG_DATA_HOME/seigyo/studio.sqlite3`, else
+/// `$HOME/.local/share/seigyo/studio.sqlite3`, else `./seigyo-studio.sqlite3`.
+pub fn default_db_path() -> PathBuf {
+    if let Some(p) = std::env::var_os("SEIGYO_STUDIO_DB") {
+        return PathBuf::from(p);
+    }
+    let base = std::env::var_os("XDG_DATA_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/share")));
+    match base {
+        Some(b) => b.join("seigyo").join("studio.sqlite3"),
+        None => PathBuf::from("seigyo-studio.sqlite3"),
+    }
+}
+
+struct AppState {
+    store: Store,
+    token: String,
+    port: u16,
+    permits: Arc<Semaphore>,
+    deadline: Duration,
+}
+
+/// A running studio.
+pub struct Running {
+    /// `http://127.0.0.1:PORT`.
+    pub base: String,
+    /// The access token.
+    pub token: String,
+    /// The port.
+    pub port: u16,
+    shutdown: Option<tokio::sync::oneshot::Sender<()>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Running {
+    /// The URL to open: the base with the token.
+    pub fn url(&self) -> String {
+        format!("{}/?token={}", self.base, self.token)
+    }
+
+    /// Blocks until the server stops (Ctrl-C).
+    pub fn wait(mut self) {
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+
+    /// Stops the server and waits for it.
+    pub fn stop(mut self) {
+        if let Some(s) = self.shutdown.take() {
+            let _ = s.send(());
+        }
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn random_token() -> Result<String, String> {
+    let mut b = [0u8; 32];
+    getrandom::fill(&mut b).map_err(|e| format!("no random source for the access token: {e}"))?;
+    Ok(b.iter().map(|x| format!("{x:02x}")).collect())
+}
+
+/// Starts the server on a background thread; returns once it listens.
+pub fn start(cfg: Config) -> Result<Running, String> {
+    let store = Store::open(&cfg.db).map_err(|e| format!("{}: {e}", cfg.db.display()))?;
+    let token = match cfg.token {
+        Some(t) if t.len() >= 16 && t.chars().all(|c| c.is_ascii_alphanumeric()) => t,
+        Some(_) => return Err("the access token must be at least 16 letters or digits".into()),
+        None => random_token()?,
+    };
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .thread_name("seigyo-studio")
+        .build()
+        .map_err(|e| format!("cannot start the server runtime: {e}"))?;
+    let listener = rt
+        .block_on(tokio::net::TcpListener::bind(SocketAddr::from((
+            [127, 0, 0, 1],
+            cfg.port,
+        ))))
+        .map_err(|e| format!("cannot listen on 127.0.0.1:{}: {e}", cfg.port))?;
+    let port = listener
+        .local_addr()
+        .map_err(|e| format!("cannot read the port: {e}"))?
+        .port();
+    let workers = std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .max(2);
+    let state = Arc::new(AppState {
+        store,
+        token: token.clone(),
+        port,
+        permits: Arc::new(Semaphore::new(workers)),
+        deadline: cfg.compute_deadline,
+    });
+    let app = router(state);
+    let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+    let thread = std::thread::Builder::new()
+        .name("seigyo-studio-server".into())
+        .spawn(move || {
+            rt.block_on(async move {
+                let stop = async move {
+                    tokio::select! {
+                        _ = rx => {},
+                        _ = tokio::signal::ctrl_c() => {},
+                    }
+                };
+                if let Err(e) = axum::serve(listener, app)
+                    .with_graceful_shutdown(stop)
+                    .await
+                {
+                    eprintln!("seigyo studio: {e}");
+                }
+            });
+        })
+        .map_err(|e| format!("cannot start the server thread: {e}"))?;
+    Ok(Running {
+        base: format!("http://127.0.0.1:{port}"),
+        token,
+        port,
+        shutdown: Some(tx),
+        thread: Some(thread),
+    })
+}
+
+fn router(state: Arc<AppState>) -> Router {
+    Router::new()
+        .route("/", get(page))
+        .route("/api/health", get(health))
+        .route("/api/default", get(default_doc))
+        .route("/api/evaluate", post(evaluate))
+        .route("/api/optimize", post(optimize))
+        .route("/api/export", post(export_doc))
+        .route("/api/designs", get(list).post(create))
+        .route(
+            "/api/designs/{id}",
+            get(fetch).put(update).patch(rename).delete(remove),
+        )
+        .route("/api/designs/{id}/duplicate", post(duplicate))
+        .route("/api/designs/{id}/export", get(export_saved))
+        .route("/api/compare", post(compare))
+        .fallback(not_found)
+        .layer(middleware::from_fn_with_state(state.clone(), guard))
+        .layer(DefaultBodyLimit::max(256 * 1024))
+        .with_state(state)
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Errors
+// ---------------------------------------------------------------------------------------------------------
+
+/// An answer that is not a success: a status and `{"error": {"kind", "message", "fields"}}`.
+#[derive(Debug)]
+enum ApiError {
+    Fields(Vec<FieldError>),
+    Compute(String),
+    BadRequest(String),
+    NotFound(String),
+    Conflict(String),
+    Forbidden(String),
+    Unauthorized,
+    Busy,
+    Timeout(Duration),
+    Internal(String),
+}
+
+impl From<Failure> for ApiError {
+    fn from(f: Failure) -> Self {
+        match f {
+            Failure::Fields(v) => ApiError::Fields(v),
+            Failure::Compute(m) => ApiError::Compute(m),
+        }
+    }
+}
+
+impl From<DbError> for ApiError {
+    fn from(e: DbError) -> Self {
+        match e {
+            DbError::NotFound(_) => ApiError::NotFound(e.to_string()),
+            DbError::Conflict(_) => ApiError::Conflict(e.to_string()),
+            DbError::Sqlite(_) => ApiError::Internal(e.to_string()),
+        }
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let (status, kind, message, fields) = match self {
+            ApiError::Fields(f) => (
+                StatusCode::BAD_REQUEST,
+                "invalid",
+                f.iter()
+                    .map(|e| format!("{}: {}", e.field, e.message))
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                f,
+            ),
+            ApiError::Compute(m) => (StatusCode::UNPROCESSABLE_ENTITY, "computation", m, vec![]),
+            ApiError::BadRequest(m) => (StatusCode::BAD_REQUEST, "bad_request", m, vec![]),
+            ApiError::NotFound(m) => (StatusCode::NOT_FOUND, "not_found", m, vec![]),
+            ApiError::Conflict(m) => (StatusCode::CONFLICT, "conflict", m, vec![]),
+            ApiError::Forbidden(m) => (StatusCode::FORBIDDEN, "forbidden", m, vec![]),
+            ApiError::Unauthorized => (
+                StatusCode::UNAUTHORIZED,
+                "unauthorized",
+                "missing or wrong access token: open the URL that `seigyo studio` printed".into(),
+                vec![],
+            ),
+            ApiError::Busy => (
+                StatusCode::SERVICE_UNAVAILABLE,
+                "busy",
+                "the studio is busy with other computations; try again".into(),
+                vec![],
+            ),
+            ApiError::Timeout(d) => (
+                StatusCode::SERVICE_UNAVAILABLE,
+                "timeout",
+                format!(
+                    "the computation took longer than {} s and was abandoned: simplify the design (lower degrees, a shorter delay)",
+                    d.as_secs_f64()
+                ),
+                vec![],
+            ),
+            ApiError::Internal(m) => (StatusCode::INTERNAL_SERVER_ERROR, "internal", m, vec![]),
+        };
+        let body = json!({"error": {"kind": kind, "message": message, "fields": fields}});
+        (status, Json(body)).into_response()
+    }
+}
+
+type ApiResult = Result<Response, ApiError>;
+
+fn parse_json<T: for<'de> Deserialize<'de>>(b: &Bytes) -> Result<T, ApiError> {
+    serde_json::from_slice(b)
+        .map_err(|e| ApiError::BadRequest(format!("invalid request body: {e}")))
+}
+
+/// Runs `f` on the blocking pool, at most one computation per core at a time, within the deadline.
+async fn compute<T: Send + 'static>(
+    st: &AppState,
+    f: impl FnOnce() -> T + Send + 'static,
+) -> Result<T, ApiError> {
+    let permit = tokio::time::timeout(Duration::from_secs(20), st.permits.clone().acquire_owned())
+        .await
+        .map_err(|_| ApiError::Busy)?
+        .map_err(|_| ApiError::Busy)?;
+    let task = tokio::task::spawn_blocking(move || {
+        let _p = permit;
+        f()
+    });
+    match tokio::time::timeout(st.deadline, task).await {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(ApiError::Internal(format!(
+            "the computation failed unexpectedly ({e}); please report this design"
+        ))),
+        Err(_) => Err(ApiError::Timeout(st.deadline)),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Security: Host, Origin, token
+// ---------------------------------------------------------------------------------------------------------
+
+fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}
+
+fn query_token(q: Option<&str>) -> Option<&str> {
+    q?.split('&').find_map(|kv| kv.strip_prefix("token="))
+}
+
+async fn guard(State(st): State<Arc<AppState>>, req: Request, next: Next) -> Response {
+    let h = req.headers();
+    let hosts = [
+        format!("127.0.0.1:{}", st.port),
+        format!("localhost:{}", st.port),
+    ];
+    let host = h
+        .get(header::HOST)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("");
+    if !hosts.iter().any(|x| x == host) {
+        return ApiError::Forbidden(format!(
+            "the Host header '{host}' is not this studio's (a DNS-rebinding guard): use http://127.0.0.1:{}/",
+            st.port
+        ))
+        .into_response();
+    }
+    if let Some(o) = h.get(header::ORIGIN) {
+        let o = o.to_str().unwrap_or("");
+        if !hosts.iter().any(|x| o == format!("http://{x}")) {
+            return ApiError::Forbidden(format!(
+                "requests from the origin '{o}' are refused: only the studio's own page may call it"
+            ))
+            .into_response();
+        }
+    }
+    let given = h
+        .get("x-seigyo-token")
+        .and_then(|v| v.to_str().ok())
+        .or_else(|| query_token(req.uri().query()));
+    match given {
+        Some(t) if constant_time_eq(t.as_bytes(), st.token.as_bytes()) => {}
+        _ => return ApiError::Unauthorized.into_response(),
+    }
+    let mut resp = next.run(req).await;
+    let hs = resp.headers_mut();
+    for (k, v) in [
+        (header::CACHE_CONTROL, "no-store"),
+        (header::X_CONTENT_TYPE_OPTIONS, "nosniff"),
+        (header::X_FRAME_OPTIONS, "DENY"),
+        (header::REFERRER_POLICY, "no-referrer"),
+        (
+            header::CONTENT_SECURITY_POLICY,
+            "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:; connect-src 'self'; form-action 'none'; frame-ancestors 'none'; base-uri 'none'",
+        ),
+    ] {
+        hs.insert(k, HeaderValue::from_static(v));
+    }
+    resp
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Handlers
+// ---------------------------------------------------------------------------------------------------------
+
+const PAGE: &str = include_str!("ui.html");
+
+async fn page() -> Html<&'static str> {
+    Html(PAGE)
+}
+
+async fn not_found() -> ApiError {
+    ApiError::NotFound("no such page or endpoint".into())
+}
+
+async fn health(State(st): State<Arc<AppState>>) -> ApiResult {
+    let s = st.clone();
+    let ok = compute(&st, move || s.store.integrity()).await??;
+    Ok(Json(json!({"ok": ok == "ok", "database": ok})).into_response())
+}
+
+async fn default_doc() -> Json<Doc> {
+    Json(Doc::default())
+}
+
+/// `{"doc": Doc, "set": {"key": K, "value": V}}` (`set` optional).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EvalRequest {
+    doc: Doc,
+    set: Option<SetParam>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SetParam {
+    key: String,
+    value: f64,
+}
+
+async fn run_eval(st: &AppState, body: Bytes, solve: bool) -> ApiResult {
+    let r: EvalRequest = parse_json(&body)?;
+    let mut doc = r.doc;
+    let mut solve = solve;
+    if let Some(s) = r.set {
+        compute::set_param(&mut doc, &s.key, s.value).map_err(|e| ApiError::Fields(vec![e]))?;
+        // a target changed: solve again (seed 003 Table 4's "calculation optimize" on the new targets)
+        solve |= s.key.starts_with("cdm.gamma") || s.key == "cdm.tau" || s.key == "smith.lambda";
+    }
+    let ev = compute(st, move || compute::evaluate(&doc, solve)).await??;
+    let summary = compute::summary(&ev);
+    let mut v = serde_json::to_value(&ev).map_err(|e| ApiError::Internal(e.to_string()))?;
+    v["summary"] = summary;
+    Ok(Json(v).into_response())
+}
+
+async fn evaluate(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
+    run_eval(&st, body, false).await
+}
+
+async fn optimize(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
+    run_eval(&st, body, true).await
+}
+
+async fn list(State(st): State<Arc<AppState>>) -> ApiResult {
+    let s = st.clone();
+    let rows = compute(&st, move || s.store.list()).await??;
+    Ok(Json(json!({"designs": rows})).into_response())
+}
+
+fn parse_id(id: &str) -> Result<i64, ApiError> {
+    id.parse::<i64>()
+        .ok()
+        .filter(|x| *x > 0)
+        .ok_or_else(|| ApiError::BadRequest(format!("'{id}' is not a design id")))
+}
+
+async fn fetch(State(st): State<Arc<AppState>>, Path(id): Path<String>) -> ApiResult {
+    let id = parse_id(&id)?;
+    let s = st.clone();
+    let saved = compute(&st, move || s.store.get(id)).await??;
+    Ok(Json(saved).into_response())
+}
+
+/// Evaluates `doc` (so that the list's key figures are the design's own) and saves it.
+async fn save(st: &Arc<AppState>, doc: Doc, existing: Option<(i64, i64)>) -> ApiResult {
+    let s = st.clone();
+    let row = compute(st, move || -> Result<db::Row, ApiError> {
+        let ev = compute::evaluate(&doc, false)?;
+        let summary = compute::summary(&ev);
+        Ok(match existing {
+            None => s.store.create(&ev.doc, &summary)?,
+            Some((id, version)) => s.store.update(id, version, &ev.doc, &summary)?,
+        })
+    })
+    .await??;
+    Ok((StatusCode::OK, Json(row)).into_response())
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SaveRequest {
+    doc: Doc,
+    version: Option<i64>,
+}
+
+async fn create(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
+    let r: SaveRequest = parse_json(&body)?;
+    save(&st, r.doc, None).await
+}
+
+async fn update(State(st): State<Arc<AppState>>, Path(id): Path<String>, body: Bytes) -> ApiResult {
+    let id = parse_id(&id)?;
+    let r: SaveRequest = parse_json(&body)?;
+    let version = r.version.ok_or_else(|| {
+        ApiError::BadRequest("an update names the version it replaces (`version`)".into())
+    })?;
+    save(&st, r.doc, Some((id, version))).await
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RenameRequest {
+    name: String,
+}
+
+async fn rename(State(st): State<Arc<AppState>>, Path(id): Path<String>, body: Bytes) -> ApiResult {
+    let id = parse_id(&id)?;
+    let r: RenameRequest = parse_json(&body)?;
+    let name = r.name.trim().to_string();
+    if name.is_empty() || name.chars().count() > 120 {
+        return Err(ApiError::Fields(vec![FieldError::new(
+            "name",
+            "a name of 1 to 120 characters",
+        )]));
+    }
+    let s = st.clone();
+    let row = compute(&st, move || s.store.rename(id, &name)).await??;
+    Ok(Json(row).into_response())
+}
+
+async fn duplicate(State(st): State<Arc<AppState>>, Path(id): Path<String>) -> ApiResult {
+    let id = parse_id(&id)?;
+    let s = st.clone();
+    let row = compute(&st, move || s.store.duplicate(id)).await??;
+    Ok(Json(row).into_response())
+}
+
+async fn remove(State(st): State<Arc<AppState>>, Path(id): Path<String>) -> ApiResult {
+    let id = parse_id(&id)?;
+    let s = st.clone();
+    compute(&st, move || s.store.delete(id)).await??;
+    Ok(Json(json!({"deleted": id})).into_response())
+}
+
+/// `format`: `toml` (a design file for `seigyo design`), `html` (the report), `runtime` (Rust for
+/// `seigyo-runtime`; `ts` and `algorithm` = `position` | `velocity`).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExportQuery {
+    format: String,
+    ts: Option<f64>,
+    algorithm: Option<String>,
+    token: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExportRequest {
+    doc: Doc,
+    format: String,
+    ts: Option<f64>,
+    algorithm: Option<String>,
+}
+
+/// A file name from a design name: letters, digits, `-` and `_` only.
+fn file_stem(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .take(60)
+        .collect();
+    if s.trim_matches('_').is_empty() {
+        "design".into()
+    } else {
+        s
+    }
+}
+
+fn export_body(
+    doc: &Doc,
+    format: &str,
+    ts: Option<f64>,
+    alg: Option<&str>,
+) -> Result<(String, &'static str, String), ApiError> {
+    let stem = file_stem(&doc.name);
+    match format {
+        "toml" => {
+            let f = compute::design_file(doc).map_err(ApiError::Fields)?;
+            let text = toml::to_string(&f).map_err(|e| ApiError::Internal(e.to_string()))?;
+            Ok((
+                format!(
+                    "# seigyo design file, exported by seigyo studio. Run: seigyo design {stem}.toml -o out\n{text}"
+                ),
+                "application/toml; charset=utf-8",
+                format!("{stem}.toml"),
+            ))
+        }
+        "html" => {
+            let f = compute::design_file(doc).map_err(ApiError::Fields)?;
+            let text = toml::to_string(&f).map_err(|e| ApiError::Internal(e.to_string()))?;
+            let r = seigyo_report::design::build(&text, &stem)
+                .map_err(|(_, m)| ApiError::Compute(m))?;
+            Ok((r.html, "text/html; charset=utf-8", format!("{stem}.html")))
+        }
+        "runtime" => {
+            let code = compute::runtime_code(doc, ts.unwrap_or(0.01), alg.unwrap_or("position"))?;
+            Ok((code, "text/x-rust; charset=utf-8", format!("{stem}.rs")))
+        }
+        other => Err(ApiError::BadRequest(format!(
+            "export format must be toml, html or runtime, not '{other}'"
+        ))),
+    }
+}
+
+fn attachment(body: String, ctype: &'static str, file: String) -> Response {
+    let mut h = HeaderMap::new();
+    h.insert(header::CONTENT_TYPE, HeaderValue::from_static(ctype));
+    if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{file}\"")) {
+        h.insert(header::CONTENT_DISPOSITION, v);
+    }
+    (StatusCode::OK, h, body).into_response()
+}
+
+async fn export_doc(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
+    let r: ExportRequest = parse_json(&body)?;
+    let (b, t, f) = compute(&st, move || {
+        export_body(&r.doc, &r.format, r.ts, r.algorithm.as_deref())
+    })
+    .await??;
+    Ok(attachment(b, t, f))
+}
+
+async fn export_saved(
+    State(st): State<Arc<AppState>>,
+    Path(id): Path<String>,
+    Query(q): Query<ExportQuery>,
+) -> ApiResult {
+    let id = parse_id(&id)?;
+    let _ = q.token;
+    let s = st.clone();
+    let (b, t, f) = compute(&st, move || {
+        let saved = s.store.get(id)?;
+        export_body(&saved.doc, &q.format, q.ts, q.algorithm.as_deref())
+    })
+    .await??;
+    Ok(attachment(b, t, f))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CompareRequest {
+    a: i64,
+    b: i64,
+}
+
+async fn compare(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
+    let r: CompareRequest = parse_json(&body)?;
+    let s = st.clone();
+    let v = compute(&st, move || -> Result<Value, ApiError> {
+        let mut out = json!({});
+        for (k, id) in [("a", r.a), ("b", r.b)] {
+            let saved = s.store.get(id)?;
+            let ev = compute::evaluate(&saved.doc, false)?;
+            let mut v = serde_json::to_value(&ev).map_err(|e| ApiError::Internal(e.to_string()))?;
+            v["id"] = json!(id);
+            v["name"] = json!(saved.row.name);
+            out[k] = v;
+        }
+        Ok(out)
+    })
+    .await??;
+    Ok(Json(v).into_response())
+}

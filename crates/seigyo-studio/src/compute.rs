@@ -1,0 +1,657 @@
+//! What the design screen shows: a document becomes a design file's design (so the studio and
+//! `seigyo design` compute the same thing, through `seigyo_report::design`), and its loops become the four
+//! figures and the key figures. No control theory here: every number comes from the core.
+
+use serde::Serialize;
+use serde_json::{Value, json};
+
+use seigyo::{Poly, Tf};
+use seigyo_report::design::{AnalysisSpec, DesignSpec, Designed, File, PlantSpec, PlotSpec};
+
+use crate::model::{Doc, FieldError, MAX_DEGREE, validate};
+
+/// Why a document could not be evaluated.
+#[derive(Debug)]
+pub enum Failure {
+    /// Mistakes in fields (shown next to them).
+    Fields(Vec<FieldError>),
+    /// The computation is impossible for these values (an unstable fit, a degree too low, ...).
+    Compute(String),
+}
+
+/// One adjustable parameter of the design screen.
+#[derive(Clone, Debug, Serialize)]
+pub struct Param {
+    /// The document path it sets (`cdm.ac.0`, `pid.kp`, `cdm.gamma.1`, `cdm.tau`).
+    pub key: String,
+    /// Label, with its unit.
+    pub label: String,
+    /// Current value.
+    pub value: f64,
+    /// `coefficient` (changed and analysed as it is) or `target` (changed, then the design is solved again).
+    pub kind: &'static str,
+}
+
+/// The figures, as SVG text sized to their containers.
+#[derive(Clone, Debug, Serialize)]
+pub struct Figures {
+    /// The coefficient diagram (`None` when the characteristic equation has a delay and no CDM model).
+    pub diagram: Option<String>,
+    /// Reference and disturbance steps.
+    pub step: String,
+    /// Bode with margins.
+    pub bode: String,
+    /// Closed-loop characteristic roots.
+    pub roots: String,
+}
+
+/// A document evaluated.
+#[derive(Clone, Debug, Serialize)]
+pub struct Evaluation {
+    /// The document, with the controller the computation produced ("calculation optimize" fills it).
+    pub doc: Doc,
+    /// The controller, in words.
+    pub controller: String,
+    /// Adjustable parameters.
+    pub parameters: Vec<Param>,
+    /// Key figures: stability, margins, step metrics, `gamma`, `tau`.
+    pub metrics: Value,
+    /// The figures.
+    pub figures: Figures,
+    /// Notes and warnings (a Padé model used, an unstable controller, ...).
+    pub notes: Vec<String>,
+}
+
+/// The plant as an expression in the grammar of the conventions (checked, degree bounded).
+pub fn plant_expr(d: &Doc) -> Result<String, Vec<FieldError>> {
+    let one = |f: &str, m: String| vec![FieldError::new(f, m)];
+    match d.plant.mode.as_str() {
+        "expr" => {
+            let g =
+                seigyo::expr::parse(&d.plant.expr).map_err(|e| one("plant.expr", e.to_string()))?;
+            if g.den().max_degree() > MAX_DEGREE || g.num().max_degree() > MAX_DEGREE {
+                return Err(one(
+                    "plant.expr",
+                    format!("the studio takes plants up to degree {MAX_DEGREE}"),
+                ));
+            }
+            Ok(d.plant.expr.trim().to_string())
+        }
+        _ => {
+            let poly = |f: &str, t: &str| -> Result<Poly, Vec<FieldError>> {
+                let p = seigyo::expr::parse_poly(t).map_err(|e| one(f, e.to_string()))?;
+                if p.degree() > MAX_DEGREE {
+                    return Err(one(f, format!("degree at most {MAX_DEGREE}")));
+                }
+                if p.is_zero() {
+                    return Err(one(f, "the polynomial is zero".into()));
+                }
+                Ok(p)
+            };
+            let (ap, bp) = (poly("plant.ap", &d.plant.ap), poly("plant.bp", &d.plant.bp));
+            let (ap, bp) = match (ap, bp) {
+                (Ok(a), Ok(b)) => (a, b),
+                (a, b) => {
+                    return Err(a.err().into_iter().chain(b.err()).flatten().collect());
+                }
+            };
+            if bp.degree() > ap.degree() {
+                return Err(one(
+                    "plant.bp",
+                    format!(
+                        "deg Bp = {} exceeds deg Ap = {}: the plant is improper",
+                        bp.degree(),
+                        ap.degree()
+                    ),
+                ));
+            }
+            let mut e = format!("({bp})/({ap})");
+            if d.plant.delay > 0.0 {
+                e += &format!("*exp(-{:e}*s)", d.plant.delay);
+            }
+            Ok(e)
+        }
+    }
+}
+
+/// The document as a design file with one design; `solve` runs the method's solver ("calculation
+/// optimize"), otherwise the current controller is analysed as it is.
+pub fn to_file(d: &Doc, solve: bool) -> Result<File, Vec<FieldError>> {
+    let errs = validate(d);
+    if !errs.is_empty() {
+        return Err(errs);
+    }
+    let expr = plant_expr(d)?;
+    let name = if d.name.trim().is_empty() {
+        "design".to_string()
+    } else {
+        d.name.trim().to_string()
+    };
+    let mut ds = DesignSpec {
+        name,
+        method: d.method.clone(),
+        ..Default::default()
+    };
+    match d.method.as_str() {
+        "cdm" => {
+            let c = &d.cdm;
+            ds.ac_deg = Some(c.ac_deg);
+            ds.bc_deg = Some(c.bc_deg);
+            ds.integral = Some(c.integral);
+            ds.pade_order = Some(c.pade_order);
+            ds.gamma = (!c.gamma.is_empty()).then(|| c.gamma.clone());
+            if c.tau_range[0] == c.tau_range[1] {
+                ds.tau = Some(c.tau_range[0]);
+            } else {
+                ds.tau_range = Some(c.tau_range);
+            }
+            let have = c.ac.len() == c.ac_deg + 1 && c.bc.len() == c.bc_deg + 1;
+            if !solve && have {
+                ds.ac = Some(c.ac.clone());
+                ds.bc = Some(c.bc.clone());
+            }
+        }
+        "pid" => {
+            let p = &d.pid;
+            ds.structure = Some(p.structure.clone());
+            if p.structure == "2dof" {
+                ds.b = Some(p.b);
+                ds.c = Some(p.c);
+            }
+            if solve {
+                ds.method = "tune".into();
+                ds.rule = Some(p.rule.clone());
+                ds.form = Some(p.form.clone());
+                if p.rule == "optimal" {
+                    ds.criterion = Some("iae".into());
+                }
+            } else {
+                ds.kp = Some(p.kp);
+                ds.ki = Some(p.ki);
+                ds.kd = Some(p.kd);
+                ds.tf = Some(p.tf);
+            }
+        }
+        "pole-placement" => {
+            let p = &d.pole_placement;
+            ds.placement = Some(p.placement.clone());
+            ds.pole_hz = Some(p.pole_hz);
+            ds.filter_hz = (p.filter_hz > 0.0).then_some(p.filter_hz);
+        }
+        "smith" => {
+            let s = &d.smith;
+            if !s.model.trim().is_empty() {
+                seigyo::expr::parse(&s.model)
+                    .map_err(|e| vec![FieldError::new("smith.model", e.to_string())])?;
+                ds.model = Some(s.model.trim().to_string());
+            }
+            if solve {
+                ds.imc_lambda = Some(s.lambda);
+            } else {
+                ds.controller = Some(format!("({:e}*s + {:e})/s", s.kp, s.ki));
+            }
+        }
+        _ => unreachable!("validated"),
+    }
+    Ok(File {
+        title: Some(format!("seigyo studio: {}", d.name)),
+        notes: None,
+        plant: PlantSpec { expr },
+        analysis: Some(AnalysisSpec {
+            settling_band: Some(d.settling_band),
+            rise: None,
+            roots: Some(8),
+        }),
+        spec: None,
+        design: vec![ds],
+        plot: vec![],
+    })
+}
+
+/// The document as a design file with its figures (for export).
+pub fn design_file(d: &Doc) -> Result<File, Vec<FieldError>> {
+    let mut f = to_file(d, false)?;
+    let plot = |kind: &str, file: &str| PlotSpec {
+        kind: kind.into(),
+        file: file.into(),
+        ..Default::default()
+    };
+    if d.method == "cdm" {
+        f.plot.push(plot("cdm", "coefficient_diagram"));
+    }
+    f.plot.push(plot("step", "step"));
+    f.plot.push(plot("disturbance", "disturbance"));
+    f.plot.push(plot("bode", "bode"));
+    f.plot.push(plot("pzmap", "roots"));
+    Ok(f)
+}
+
+fn num(v: &Value) -> Option<f64> {
+    v.as_f64()
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
+        .unwrap_or_default()
+}
+
+/// Evaluates a document (see [`to_file`] for `solve`). A CDM document without a controller yet is
+/// solved.
+pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
+    let solve = solve || (doc.method == "cdm" && (doc.cdm.ac.is_empty() || doc.cdm.bc.is_empty()));
+    let file = to_file(doc, solve).map_err(Failure::Fields)?;
+    let (_, designs, step) = seigyo_report::design::evaluate(&file, "design")
+        .map_err(|(_, m)| Failure::Compute(m.trim_start_matches("design: ").to_string()))?;
+    let d = designs
+        .into_iter()
+        .next()
+        .ok_or_else(|| Failure::Compute("no design".into()))?;
+    let mut doc = doc.clone();
+    let jd = &d.json["design"];
+    let mut notes: Vec<String> = jd["warnings"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|x| x.as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default();
+    // read the controller back
+    match doc.method.as_str() {
+        "cdm" => {
+            doc.cdm.ac = floats(&jd["ac"]);
+            doc.cdm.bc = floats(&jd["bc"]);
+        }
+        "pid" if solve => {
+            doc.pid.kp = num(&jd["kp"]).unwrap_or(0.0);
+            doc.pid.ki = num(&jd["ki"]).unwrap_or(0.0);
+            doc.pid.kd = num(&jd["kd"]).unwrap_or(0.0);
+            doc.pid.tf = num(&jd["tf"]).unwrap_or(0.0);
+            if let Some(s) = jd["structure"].as_str() {
+                doc.pid.structure = s.to_string();
+            }
+            if let Some(m) = jd["method"].as_str() {
+                notes.insert(0, m.to_string());
+            }
+        }
+        "smith" if solve => {
+            let c = jd["primary"].as_str().unwrap_or("");
+            let t = seigyo::expr::parse(c).map_err(|e| Failure::Compute(e.to_string()))?;
+            match (t.num().as_poly(), t.den().as_poly()) {
+                (Some(n), Some(den))
+                    if n.degree() <= 1 && den.degree() == 1 && den.coeff(0) == 0.0 =>
+                {
+                    let c1 = den.coeff(1);
+                    doc.smith.kp = n.coeff(1) / c1;
+                    doc.smith.ki = n.coeff(0) / c1;
+                }
+                _ => {
+                    return Err(Failure::Compute(format!(
+                        "the IMC primary controller {t} is not a PI: calculation optimize needs a first-order model"
+                    )));
+                }
+            }
+        }
+        _ => {}
+    }
+    let figures = figures(&d, &step, &mut notes).map_err(|e| Failure::Compute(e.to_string()))?;
+    let (gamma, tau) = if doc.method == "cdm" {
+        (floats(&jd["gamma"]), num(&jd["tau"]))
+    } else {
+        match d.reference.den().as_poly() {
+            Some(p) => match seigyo::cdm::analyze(&p) {
+                Ok(a) => (a.gamma, Some(a.tau).filter(|t| t.is_finite())),
+                Err(_) => (vec![], None),
+            },
+            None => (vec![], None),
+        }
+    };
+    let j = &d.json;
+    let metrics = json!({
+        "stable": j["closed_loop_stable"],
+        "gain_margin_db": j["gain_margin_db"], "phase_margin_deg": j["phase_margin_deg"],
+        "delay_margin_s": j["delay_margin_s"],
+        "overshoot_pct": j["step"]["overshoot_pct"], "undershoot_pct": j["step"]["undershoot_pct"],
+        "rise_time": j["step"]["rise_time"], "settling_time": j["step"]["settling_time"],
+        "peak_time": j["step"]["peak_time"], "steady_state": j["step"]["steady_state"],
+        "iae": j["step"]["iae"],
+        "gamma": gamma, "tau": tau,
+        "spectral_abscissa": j["spectral_abscissa"],
+        "design": jd,
+    });
+    let parameters = parameters(&doc, &metrics);
+    Ok(Evaluation {
+        controller: j["controller"].as_str().unwrap_or("").to_string(),
+        doc,
+        parameters,
+        metrics,
+        figures,
+        notes,
+    })
+}
+
+/// The key figures a results list shows.
+pub fn summary(e: &Evaluation) -> Value {
+    let m = &e.metrics;
+    json!({
+        "method": e.doc.method, "controller": e.controller, "stable": m["stable"],
+        "gain_margin_db": m["gain_margin_db"], "phase_margin_deg": m["phase_margin_deg"],
+        "overshoot_pct": m["overshoot_pct"], "settling_time": m["settling_time"],
+        "gamma": m["gamma"], "tau": m["tau"],
+    })
+}
+
+fn parameters(d: &Doc, m: &Value) -> Vec<Param> {
+    let p = |key: String, label: String, value: f64, kind: &'static str| Param {
+        key,
+        label,
+        value,
+        kind,
+    };
+    let mut out = Vec::new();
+    match d.method.as_str() {
+        "cdm" => {
+            // CDMTOOL's names: Ac = l_m s^m + ... + l_0, Bc = k_m s^m + ... + k_0
+            let n = d.cdm.ac.len();
+            for (i, v) in d.cdm.ac.iter().enumerate() {
+                out.push(p(
+                    format!("cdm.ac.{i}"),
+                    format!("l{} (Ac, s^{})", n - 1 - i, n - 1 - i),
+                    *v,
+                    "coefficient",
+                ));
+            }
+            let n = d.cdm.bc.len();
+            for (i, v) in d.cdm.bc.iter().enumerate() {
+                out.push(p(
+                    format!("cdm.bc.{i}"),
+                    format!("k{} (Bc, s^{})", n - 1 - i, n - 1 - i),
+                    *v,
+                    "coefficient",
+                ));
+            }
+            let achieved = floats(&m["gamma"]);
+            let targets = if d.cdm.gamma.len() == achieved.len() {
+                d.cdm.gamma.clone()
+            } else {
+                achieved
+            };
+            for (i, g) in targets.iter().enumerate() {
+                out.push(p(
+                    format!("cdm.gamma.{i}"),
+                    format!("gamma_{} target", i + 1),
+                    *g,
+                    "target",
+                ));
+            }
+            if let Some(t) = num(&m["tau"]) {
+                out.push(p("cdm.tau".into(), "tau target (s)".into(), t, "target"));
+            }
+        }
+        "pid" => {
+            for (k, l, v) in [
+                ("pid.kp", "Kp", d.pid.kp),
+                ("pid.ki", "Ki (1/s)", d.pid.ki),
+                ("pid.kd", "Kd (s)", d.pid.kd),
+                ("pid.tf", "Tf, D filter (s)", d.pid.tf),
+            ] {
+                out.push(p(k.into(), l.into(), v, "coefficient"));
+            }
+            if d.pid.structure == "2dof" {
+                out.push(p(
+                    "pid.b".into(),
+                    "b (set-point weight on P)".into(),
+                    d.pid.b,
+                    "coefficient",
+                ));
+                out.push(p(
+                    "pid.c".into(),
+                    "c (set-point weight on D)".into(),
+                    d.pid.c,
+                    "coefficient",
+                ));
+            }
+        }
+        "pole-placement" => {
+            out.push(p(
+                "pole_placement.pole_hz".into(),
+                "pole frequency (Hz)".into(),
+                d.pole_placement.pole_hz,
+                "coefficient",
+            ));
+            out.push(p(
+                "pole_placement.filter_hz".into(),
+                "low-pass filter (Hz, 0 = none)".into(),
+                d.pole_placement.filter_hz,
+                "coefficient",
+            ));
+        }
+        "smith" => {
+            out.push(p(
+                "smith.kp".into(),
+                "Kp (primary PI)".into(),
+                d.smith.kp,
+                "coefficient",
+            ));
+            out.push(p(
+                "smith.ki".into(),
+                "Ki (primary PI, 1/s)".into(),
+                d.smith.ki,
+                "coefficient",
+            ));
+            out.push(p(
+                "smith.lambda".into(),
+                "IMC lambda target (s)".into(),
+                d.smith.lambda,
+                "target",
+            ));
+        }
+        _ => {}
+    }
+    out
+}
+
+/// Sets the parameter `key` of a document to `value` (what the +/- buttons, the slider and the value box
+/// do). `tau` and `gamma` targets fix the value (`lo = hi`).
+pub fn set_param(d: &mut Doc, key: &str, value: f64) -> Result<(), FieldError> {
+    if !value.is_finite() {
+        return Err(FieldError::new(key, "not a finite number"));
+    }
+    let idx = |s: &str| s.parse::<usize>().ok();
+    let parts: Vec<&str> = key.split('.').collect();
+    match parts.as_slice() {
+        ["cdm", "ac", i] => match idx(i).and_then(|i| d.cdm.ac.get_mut(i)) {
+            Some(x) => *x = value,
+            None => return Err(FieldError::new(key, "no such coefficient")),
+        },
+        ["cdm", "bc", i] => match idx(i).and_then(|i| d.cdm.bc.get_mut(i)) {
+            Some(x) => *x = value,
+            None => return Err(FieldError::new(key, "no such coefficient")),
+        },
+        ["cdm", "gamma", i] => {
+            let i = idx(i).ok_or_else(|| FieldError::new(key, "no such index"))?;
+            if i >= 2 * MAX_DEGREE {
+                return Err(FieldError::new(key, "no such index"));
+            }
+            if d.cdm.gamma.len() <= i {
+                return Err(FieldError::new(
+                    key,
+                    "set the gamma targets on the parameter screen first",
+                ));
+            }
+            d.cdm.gamma[i] = value;
+        }
+        ["cdm", "tau"] => d.cdm.tau_range = [value, value],
+        ["pid", "kp"] => d.pid.kp = value,
+        ["pid", "ki"] => d.pid.ki = value,
+        ["pid", "kd"] => d.pid.kd = value,
+        ["pid", "tf"] => d.pid.tf = value,
+        ["pid", "b"] => d.pid.b = value,
+        ["pid", "c"] => d.pid.c = value,
+        ["pole_placement", "pole_hz"] => d.pole_placement.pole_hz = value,
+        ["pole_placement", "filter_hz"] => d.pole_placement.filter_hz = value,
+        ["smith", "kp"] => d.smith.kp = value,
+        ["smith", "ki"] => d.smith.ki = value,
+        ["smith", "lambda"] => d.smith.lambda = value,
+        _ => return Err(FieldError::new(key, "unknown parameter")),
+    }
+    Ok(())
+}
+
+/// SVG for a container: the width follows the page (the viewBox keeps the proportions).
+fn responsive(svg: String) -> String {
+    match (svg.find("<svg width=\""), svg.find(" viewBox=")) {
+        (Some(i), Some(j)) if j > i => format!("{}<svg width=\"100%\"{}", &svg[..i], &svg[j..]),
+        _ => svg,
+    }
+}
+
+fn render(fig: &seigyo_plot::Figure) -> Result<String, seigyo::Error> {
+    seigyo_plot::render_svg(fig)
+        .map(responsive)
+        .map_err(|e| seigyo::Error::InvalidInput(e.to_string()))
+}
+
+fn figures(
+    d: &Designed,
+    step: &seigyo::time::StepOptions,
+    notes: &mut Vec<String>,
+) -> Result<Figures, seigyo::Error> {
+    // coefficient diagram: the CDM design's P, else the closed loop's characteristic polynomial
+    let coeffs = match d.json["design"]["diagram_coeffs"].as_array() {
+        Some(_) => Some(floats(&d.json["design"]["diagram_coeffs"])),
+        None => d.reference.den().as_poly().map(|p| p.coeffs().to_vec()),
+    };
+    let diagram = match coeffs {
+        Some(c) if c.len() >= 3 => {
+            let mut f =
+                seigyo_report::design::diagram_figure(&Poly::new(c), "Coefficient diagram")?;
+            f.size = (640, 720);
+            Some(render(&f)?)
+        }
+        Some(_) => None,
+        None => {
+            notes.push(
+                "no coefficient diagram: the characteristic equation has a dead time (CDM uses a Padé model)"
+                    .into(),
+            );
+            None
+        }
+    };
+    // steps: reference above, input disturbance below, on one horizon
+    let a = seigyo::time::step_analysis(&d.reference, None, 400, step)?;
+    let h = a.response.horizon_s;
+    let dist = seigyo::time::step(&d.disturbance, h, 400)?;
+    let mut markers = Vec::new();
+    if let (Some(p), Some(tp)) = (a.info.peak, a.info.peak_time) {
+        markers.push(seigyo_plot::Marker {
+            label: format!("peak {p:.3} at {tp:.3} s"),
+            x: tp,
+            y: p,
+        });
+    }
+    if let Some(ts) = a.info.settling_time.filter(|t| *t <= h) {
+        markers.push(seigyo_plot::Marker {
+            label: format!("settled {ts:.3} s"),
+            x: ts,
+            y: a.response.eval(ts),
+        });
+    }
+    let mut sf = seigyo_plot::step_figure(
+        "Step responses",
+        &[(
+            "reference step".into(),
+            a.response.t.clone(),
+            a.response.y.clone(),
+        )],
+        a.info.steady_state.map(|y| (y, step.settling_band)),
+        markers,
+    );
+    sf.panels[0].title = "reference r -> y".into();
+    sf.panels.push(seigyo_plot::Panel {
+        title: "input disturbance d -> y".into(),
+        x_label: "time (s)".into(),
+        y_label: "output".into(),
+        lines: vec![seigyo_plot::Line::new("disturbance step", dist.t, dist.y)],
+        hlines: vec![(0.0, String::new())],
+        ..Default::default()
+    });
+    sf.size = (640, 720);
+    // Bode with margins
+    let (lo, hi) = seigyo::freq::plot_range(&d.open_loop);
+    let w = seigyo::freq::grid_between(&d.open_loop, lo, hi);
+    let b = seigyo::freq::bode(&d.open_loop, &w)?;
+    let marks = seigyo_report::design::bode_marks(&d.open_loop, 1.0)?;
+    let mut bf = seigyo_plot::bode_figure(
+        "Loop L = C G (Bode, margins marked)",
+        &[seigyo_plot::BodeSeries {
+            label: String::new(),
+            w,
+            mag_db: b.mag_db,
+            phase_deg: b.phase_deg,
+        }],
+        false,
+        &marks,
+    );
+    bf.size = (640, 720);
+    // roots
+    let r = seigyo::stability::characteristic_roots(d.reference.den(), 12)?;
+    let poles: Vec<(f64, f64)> = r.roots.iter().map(|z| (z.re, z.im)).collect();
+    let mut rf = seigyo_plot::pzmap_figure("Closed-loop characteristic roots", &poles, &[]);
+    // the imaginary axis always in view
+    let (lo, hi) = poles
+        .iter()
+        .fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let pad = 0.08 * (hi - lo).max(1e-9);
+    rf.panels[0].x_range = Some((lo - pad, hi + pad));
+    rf.size = (640, 560);
+    Ok(Figures {
+        diagram,
+        step: render(&sf)?,
+        bode: render(&bf)?,
+        roots: render(&rf)?,
+    })
+}
+
+/// The designed controller as runtime code (`seigyo-runtime`): a PID as the digital PID of the chosen
+/// algorithm, any other rational controller as a state-space difference equation (Tustin at `ts`).
+pub fn runtime_code(doc: &Doc, ts: f64, algorithm: &str) -> Result<String, Failure> {
+    if !(ts > 0.0 && ts.is_finite()) {
+        return Err(Failure::Fields(vec![FieldError::new(
+            "ts",
+            "a positive sample time (s)",
+        )]));
+    }
+    let file = to_file(doc, false).map_err(Failure::Fields)?;
+    let (_, designs, _) =
+        seigyo_report::design::evaluate(&file, "design").map_err(|(_, m)| Failure::Compute(m))?;
+    let d = designs
+        .into_iter()
+        .next()
+        .ok_or_else(|| Failure::Compute("no design".into()))?;
+    if let Some((pid, _)) = &d.pid {
+        let sf = pid.standard();
+        let ti = sf.ti.unwrap_or(f64::INFINITY);
+        let out = seigyo_report::codegen::pid(
+            sf.k,
+            ti,
+            if sf.td.is_finite() { sf.td } else { 0.0 },
+            ts,
+            algorithm,
+            None,
+            "f32",
+        )
+        .map_err(|e| Failure::Compute(e.to_string()))?;
+        return Ok(out.snippet);
+    }
+    let c: Tf = d.controller.ok_or_else(|| {
+        Failure::Compute("a Smith predictor has no single rational controller to export".into())
+    })?;
+    let h = seigyo::discrete::c2d(&c, ts, seigyo::discrete::Method::Tustin, Default::default())
+        .map_err(|e| Failure::Compute(e.to_string()))?
+        .tf;
+    let out = seigyo_report::codegen::state_space(&h, "f32")
+        .map_err(|e| Failure::Compute(e.to_string()))?;
+    Ok(out.snippet)
+}

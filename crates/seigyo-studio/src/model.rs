@@ -1,0 +1,392 @@
+//! The studio's design document: what the parameter screen edits, what the design screen adjusts, what the
+//! database keeps. Every field has a default, so a document from an older studio still opens.
+
+use serde::{Deserialize, Serialize};
+
+/// A design as the studio edits it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Doc {
+    /// The design's name (the results list shows it).
+    pub name: String,
+    /// The plant.
+    pub plant: PlantDoc,
+    /// `cdm`, `pid`, `pole-placement` or `smith`.
+    pub method: String,
+    /// Coefficient diagram method.
+    pub cdm: CdmDoc,
+    /// PID (a rule or given gains).
+    pub pid: PidDoc,
+    /// Pole placement on a Padé model (seed 000).
+    pub pole_placement: PoleDoc,
+    /// Smith predictor with a PI primary controller (seed 002).
+    pub smith: SmithDoc,
+    /// Settling band of the step metrics (fraction), 0.02 by default.
+    pub settling_band: f64,
+}
+
+impl Default for Doc {
+    /// Seed 003's DC motor: `Ap = 0.25 s^3 + 1.25 s^2 + s`, `Bp = 1`, CDM with `Ac` of degree 0, `Bc` of
+    /// degree 1, `gamma = (2.5, 2)`, `tau` in `[1, 10]` s.
+    fn default() -> Self {
+        Doc {
+            name: "DC motor (seed 003)".into(),
+            plant: PlantDoc::default(),
+            method: "cdm".into(),
+            cdm: CdmDoc::default(),
+            pid: PidDoc::default(),
+            pole_placement: PoleDoc::default(),
+            smith: SmithDoc::default(),
+            settling_band: 0.02,
+        }
+    }
+}
+
+/// The plant: an expression, or `Bp/Ap` with a dead time.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantDoc {
+    /// `expr` or `coeffs`.
+    pub mode: String,
+    /// The expression (mode `expr`), e.g. `exp(-0.1*s)/(0.1*s+1)`.
+    pub expr: String,
+    /// `Ap`, descending coefficients or a polynomial in `s` (mode `coeffs`).
+    pub ap: String,
+    /// `Bp`, the same.
+    pub bp: String,
+    /// Dead time (s), mode `coeffs`.
+    pub delay: f64,
+}
+
+impl Default for PlantDoc {
+    fn default() -> Self {
+        PlantDoc {
+            mode: "coeffs".into(),
+            expr: "exp(-0.1*s)/(0.1*s+1)".into(),
+            ap: "0.25 1.25 1 0".into(),
+            bp: "1".into(),
+            delay: 0.0,
+        }
+    }
+}
+
+/// CDM inputs and the current controller.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CdmDoc {
+    /// Degree of `Ac`.
+    pub ac_deg: usize,
+    /// Degree of `Bc`.
+    pub bc_deg: usize,
+    /// Integral action (`Ac(0) = 0`).
+    pub integral: bool,
+    /// Target `gamma_1 .. gamma_{n-1}` (empty: Manabe's standard form).
+    pub gamma: Vec<f64>,
+    /// The range searched for `tau` (s); `lo = hi` fixes it.
+    pub tau_range: [f64; 2],
+    /// The current `Ac` (descending); empty until "calculation optimize" has run.
+    pub ac: Vec<f64>,
+    /// The current `Bc`.
+    pub bc: Vec<f64>,
+    /// Padé order for a plant with dead time.
+    pub pade_order: usize,
+}
+
+impl Default for CdmDoc {
+    fn default() -> Self {
+        CdmDoc {
+            ac_deg: 0,
+            bc_deg: 1,
+            integral: false,
+            gamma: vec![2.5, 2.0],
+            tau_range: [1.0, 10.0],
+            ac: vec![],
+            bc: vec![],
+            pade_order: 2,
+        }
+    }
+}
+
+/// PID: a tuning rule (run by "calculation optimize") and the current gains.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PidDoc {
+    /// `zn-ultimate`, `zn-step`, `takahashi`, `cohen-coon`, `chr`, `imc`, `simc`, `amigo`, `kitamori`,
+    /// `optimal` (IAE).
+    pub rule: String,
+    /// `p`, `pi` or `pid`.
+    pub form: String,
+    /// `pid`, `pi-d`, `i-pd`, `2dof`.
+    pub structure: String,
+    /// Gains of `kp + ki/s + kd s/(tf s + 1)`.
+    pub kp: f64,
+    /// Integral gain (1/s).
+    pub ki: f64,
+    /// Derivative gain (s).
+    pub kd: f64,
+    /// Derivative filter time constant (s).
+    pub tf: f64,
+    /// Set-point weights of the 2-DOF structure.
+    pub b: f64,
+    /// See `b`.
+    pub c: f64,
+}
+
+impl Default for PidDoc {
+    fn default() -> Self {
+        PidDoc {
+            rule: "amigo".into(),
+            form: "pid".into(),
+            structure: "pid".into(),
+            kp: 0.8,
+            ki: 0.8,
+            kd: 0.08,
+            tf: 0.02,
+            b: 1.0,
+            c: 1.0,
+        }
+    }
+}
+
+/// Pole placement: the placement pattern and pole frequency, an optional series low-pass.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PoleDoc {
+    /// `multiple`, `butterworth`, `bessel`, `itae`.
+    pub placement: String,
+    /// Pole frequency (Hz).
+    pub pole_hz: f64,
+    /// Series second-order low-pass (Hz), 0 for none.
+    pub filter_hz: f64,
+}
+
+impl Default for PoleDoc {
+    fn default() -> Self {
+        PoleDoc {
+            placement: "multiple".into(),
+            pole_hz: 40.0,
+            filter_hz: 0.0,
+        }
+    }
+}
+
+/// Smith predictor: the model (empty: the plant) and the PI primary controller.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SmithDoc {
+    /// The model, an expression (empty: the plant itself, a perfect model).
+    pub model: String,
+    /// Primary PI `kp + ki/s`.
+    pub kp: f64,
+    /// See `kp`.
+    pub ki: f64,
+    /// IMC filter time constant used by "calculation optimize" (s).
+    pub lambda: f64,
+}
+
+impl Default for SmithDoc {
+    fn default() -> Self {
+        SmithDoc {
+            model: String::new(),
+            kp: 1.0,
+            ki: 1.0,
+            lambda: 0.5,
+        }
+    }
+}
+
+/// A mistake in one field, shown next to it.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct FieldError {
+    /// The field's path, as the parameter screen names its inputs (`plant.ap`, `cdm.tau_range`).
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl FieldError {
+    pub(crate) fn new(field: &str, message: impl Into<String>) -> FieldError {
+        FieldError {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Limits that keep every computation small (a request is answered in milliseconds).
+pub(crate) const MAX_EXPR: usize = 400;
+pub(crate) const MAX_DEGREE: usize = 12;
+
+/// Checks the document's values (not what they mean for the plant: that is the core's).
+pub fn validate(d: &Doc) -> Vec<FieldError> {
+    let mut e = Vec::new();
+    let finite = |x: f64| x.is_finite();
+    if d.name.chars().count() > 120 {
+        e.push(FieldError::new("name", "at most 120 characters"));
+    }
+    match d.plant.mode.as_str() {
+        "expr" => {
+            if d.plant.expr.trim().is_empty() {
+                e.push(FieldError::new(
+                    "plant.expr",
+                    "enter the plant, e.g. exp(-0.1*s)/(0.1*s+1)",
+                ));
+            } else if d.plant.expr.len() > MAX_EXPR {
+                e.push(FieldError::new(
+                    "plant.expr",
+                    format!("at most {MAX_EXPR} characters"),
+                ));
+            }
+        }
+        "coeffs" => {
+            for (f, v) in [("plant.ap", &d.plant.ap), ("plant.bp", &d.plant.bp)] {
+                if v.trim().is_empty() {
+                    e.push(FieldError::new(
+                        f,
+                        "enter coefficients, highest power first",
+                    ));
+                } else if v.len() > MAX_EXPR {
+                    e.push(FieldError::new(f, format!("at most {MAX_EXPR} characters")));
+                }
+            }
+            if !(finite(d.plant.delay) && d.plant.delay >= 0.0 && d.plant.delay <= 1e4) {
+                e.push(FieldError::new(
+                    "plant.delay",
+                    "the dead time must be between 0 and 1e4 s",
+                ));
+            }
+        }
+        other => e.push(FieldError::new(
+            "plant.mode",
+            format!("expr or coeffs, not '{other}'"),
+        )),
+    }
+    if !(d.settling_band > 0.0 && d.settling_band < 0.5) {
+        e.push(FieldError::new(
+            "settling_band",
+            "between 0 and 0.5 (0.02 is 2 %)",
+        ));
+    }
+    match d.method.as_str() {
+        "cdm" => {
+            let c = &d.cdm;
+            if c.ac_deg > 6 {
+                e.push(FieldError::new("cdm.ac_deg", "at most 6"));
+            }
+            if c.bc_deg > 6 {
+                e.push(FieldError::new("cdm.bc_deg", "at most 6"));
+            }
+            if c.gamma.len() > 2 * MAX_DEGREE || c.gamma.iter().any(|g| !(finite(*g) && *g > 0.0)) {
+                e.push(FieldError::new(
+                    "cdm.gamma",
+                    "positive numbers (gamma_1, gamma_2, ...)",
+                ));
+            }
+            let [lo, hi] = c.tau_range;
+            if !(finite(lo) && finite(hi) && lo > 0.0 && hi >= lo) {
+                e.push(FieldError::new("cdm.tau_range", "0 < lo <= hi (s)"));
+            }
+            if c.ac.len() > 8 || c.bc.len() > 8 || c.ac.iter().chain(&c.bc).any(|x| !finite(*x)) {
+                e.push(FieldError::new(
+                    "cdm.ac",
+                    "finite coefficients, at most 8 each",
+                ));
+            }
+            if !(1..=8).contains(&c.pade_order) {
+                e.push(FieldError::new("cdm.pade_order", "1 to 8"));
+            }
+        }
+        "pid" => {
+            let p = &d.pid;
+            for (f, v) in [
+                ("pid.kp", p.kp),
+                ("pid.ki", p.ki),
+                ("pid.kd", p.kd),
+                ("pid.b", p.b),
+                ("pid.c", p.c),
+            ] {
+                if !(finite(v) && v.abs() <= 1e9) {
+                    e.push(FieldError::new(f, "a finite number"));
+                }
+            }
+            if !(finite(p.tf) && p.tf >= 0.0) {
+                e.push(FieldError::new("pid.tf", "a filter time constant >= 0 (s)"));
+            }
+            if !matches!(p.form.as_str(), "p" | "pi" | "pid") {
+                e.push(FieldError::new("pid.form", "p, pi or pid"));
+            }
+            if !matches!(p.structure.as_str(), "pid" | "pi-d" | "i-pd" | "2dof") {
+                e.push(FieldError::new("pid.structure", "pid, pi-d, i-pd or 2dof"));
+            }
+            if !RULES.contains(&p.rule.as_str()) {
+                e.push(FieldError::new(
+                    "pid.rule",
+                    format!("one of {}", RULES.join(", ")),
+                ));
+            }
+        }
+        "pole-placement" => {
+            let p = &d.pole_placement;
+            if !(finite(p.pole_hz) && p.pole_hz > 0.0 && p.pole_hz <= 1e5) {
+                e.push(FieldError::new(
+                    "pole_placement.pole_hz",
+                    "a frequency in (0, 1e5] Hz",
+                ));
+            }
+            if !(finite(p.filter_hz) && p.filter_hz >= 0.0 && p.filter_hz <= 1e6) {
+                e.push(FieldError::new(
+                    "pole_placement.filter_hz",
+                    "0 (none) or a frequency in Hz",
+                ));
+            }
+            if !matches!(
+                p.placement.as_str(),
+                "multiple" | "butterworth" | "bessel" | "itae"
+            ) {
+                e.push(FieldError::new(
+                    "pole_placement.placement",
+                    "multiple, butterworth, bessel or itae",
+                ));
+            }
+        }
+        "smith" => {
+            let s = &d.smith;
+            if s.model.len() > MAX_EXPR {
+                e.push(FieldError::new(
+                    "smith.model",
+                    format!("at most {MAX_EXPR} characters"),
+                ));
+            }
+            for (f, v) in [("smith.kp", s.kp), ("smith.ki", s.ki)] {
+                if !(finite(v) && v.abs() <= 1e9) {
+                    e.push(FieldError::new(f, "a finite number"));
+                }
+            }
+            if !(finite(s.lambda) && s.lambda > 0.0) {
+                e.push(FieldError::new(
+                    "smith.lambda",
+                    "a positive time constant (s)",
+                ));
+            }
+        }
+        other => e.push(FieldError::new(
+            "method",
+            format!("cdm, pid, pole-placement or smith, not '{other}'"),
+        )),
+    }
+    e
+}
+
+/// The PID rules "calculation optimize" can run.
+pub const RULES: [&str; 10] = [
+    "zn-ultimate",
+    "zn-step",
+    "takahashi",
+    "cohen-coon",
+    "chr",
+    "imc",
+    "simc",
+    "amigo",
+    "kitamori",
+    "optimal",
+];
