@@ -539,8 +539,25 @@ fn figures(
             None
         }
     };
-    // steps: reference above, input disturbance below, on one horizon
-    let a = seigyo::time::step_analysis(&d.reference, None, 400, step)?;
+    // steps: reference above, input disturbance below, on one horizon; an unstable loop is shown until
+    // it has grown e^5-fold past its longest delay
+    let a = match seigyo::time::step_analysis(&d.reference, None, 400, step) {
+        Ok(a) => a,
+        Err(_) => {
+            let sigma = d.json["spectral_abscissa"]
+                .as_f64()
+                .unwrap_or(1.0)
+                .max(1e-6);
+            let delay = d.reference.delays().into_iter().fold(0.0f64, f64::max);
+            let h = 5.0 / sigma + delay;
+            notes.push(format!(
+                "the closed loop is unstable (rightmost root {} 1/s): the steps are shown for {} s",
+                seigyo_report::text::fmt(sigma),
+                seigyo_report::text::fmt(h)
+            ));
+            seigyo::time::step_analysis(&d.reference, Some(h), 400, step)?
+        }
+    };
     let h = a.response.horizon_s;
     let dist = seigyo::time::step(&d.disturbance, h, 400)?;
     let mut markers = Vec::new();

@@ -303,9 +303,23 @@ impl IntoResponse for ApiError {
 
 type ApiResult = Result<Response, ApiError>;
 
+/// Parses a request body; an error names the field's path (`cdm.ac_deg: invalid type ...`).
 fn parse_json<T: for<'de> Deserialize<'de>>(b: &Bytes) -> Result<T, ApiError> {
-    serde_json::from_slice(b)
-        .map_err(|e| ApiError::BadRequest(format!("invalid request body: {e}")))
+    let de = &mut serde_json::Deserializer::from_slice(b);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let data = inner.classify() == serde_json::error::Category::Data;
+        if !data || path.is_empty() || path == "." {
+            ApiError::BadRequest(format!("invalid request body: {inner}"))
+        } else {
+            let field = path.strip_prefix("doc.").unwrap_or(&path).to_string();
+            ApiError::Fields(vec![FieldError::new(
+                &field,
+                format!("invalid value: {inner}"),
+            )])
+        }
+    })
 }
 
 /// Runs `f` on the blocking pool, at most one computation per core at a time, within the deadline.

@@ -1,0 +1,492 @@
+//! The studio's HTTP API against independent truths: seed 003's DC-motor design (Bc = 2.125 s + 3.125,
+//! PM 52.9352 deg), the core called directly for the PID rules and pole placement, a round trip through the
+//! exported design file; and its guards (token, Host, Origin, body size, paths, deadlines, versions).
+
+mod common;
+
+use std::time::Duration;
+
+use common::{Client, raw};
+use serde_json::{Value, json};
+
+fn studio(deadline: Duration) -> (seigyo_studio::Running, Client, std::path::PathBuf) {
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "seigyo-studio-api-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, std::sync::atomic::Ordering::SeqCst)
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut cfg = seigyo_studio::Config::new();
+    cfg.port = 0;
+    cfg.db = dir.join("studio.sqlite3");
+    cfg.compute_deadline = deadline;
+    let r = seigyo_studio::start(cfg).unwrap();
+    let c = Client {
+        port: r.port,
+        token: r.token.clone(),
+    };
+    (r, c, dir)
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn seed_003_design_save_list_export() {
+    let (running, c, dir) = studio(Duration::from_secs(30));
+    let doc = c.get("/api/default").json();
+    // calculation optimize: seed 003 Table 6 (gamma 2.5, 2; tau in [1, 10]) gives Bc = 2.125 s + 3.125
+    // exactly (the seed prints 3.15: a misprint, its own PM 52.936 belongs to 3.125)
+    let ev = c.send("POST", "/api/optimize", &json!({"doc": doc}));
+    assert_eq!(ev.status, 200, "{}", ev.body);
+    let ev = ev.json();
+    let bc = floats(&ev["doc"]["cdm"]["bc"]);
+    assert!(
+        (bc[0] - 2.125).abs() < 1e-9 && (bc[1] - 3.125).abs() < 1e-9,
+        "{bc:?}"
+    );
+    assert!((ev["metrics"]["phase_margin_deg"].as_f64().unwrap() - 52.9352).abs() < 1e-3);
+    assert!(
+        ev["metrics"]["gain_margin_db"].is_null(),
+        "infinite GM is null"
+    );
+    assert!((ev["metrics"]["tau"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    for f in ["diagram", "step", "bode", "roots"] {
+        let svg = ev["figures"][f].as_str().unwrap();
+        assert!(
+            svg.contains("<svg width=\"100%\"") && !svg.contains("NaN"),
+            "{f}"
+        );
+    }
+    let keys: Vec<&str> = ev["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["key"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            "cdm.ac.0",
+            "cdm.bc.0",
+            "cdm.bc.1",
+            "cdm.gamma.0",
+            "cdm.gamma.1",
+            "cdm.tau"
+        ]
+    );
+    // a coefficient change (+10 % on k0) is analysed as it is: P = 0.25 s^3 + 1.25 s^2 + 3.125 s + 3.4375
+    let doc = ev["doc"].clone();
+    let ch = c
+        .send(
+            "POST",
+            "/api/evaluate",
+            &json!({"doc": doc, "set": {"key": "cdm.bc.1", "value": 3.4375}}),
+        )
+        .json();
+    let p = floats(&ch["metrics"]["design"]["diagram_coeffs"]);
+    let want = [0.25, 1.25, 3.125, 3.4375];
+    assert!(
+        p.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12),
+        "{p:?}"
+    );
+    assert_ne!(ch["figures"]["diagram"], ev["figures"]["diagram"]);
+    assert_ne!(ch["figures"]["step"], ev["figures"]["step"]);
+    // gamma_1 = a1^2/(a0 a2) = 3.125^2/(3.4375 * 1.25)
+    let g1 = ch["metrics"]["gamma"][0].as_f64().unwrap();
+    assert!((g1 - 3.125f64.powi(2) / (3.4375 * 1.25)).abs() < 1e-12);
+    // save, list, fetch, update with its version, a stale version refused, rename, duplicate, delete
+    let row = c.send("POST", "/api/designs", &json!({"doc": doc})).json();
+    let id = row["id"].as_i64().unwrap();
+    assert_eq!(row["version"], 1);
+    let list = c.get("/api/designs").json();
+    let first = &list["designs"][0];
+    assert_eq!(first["id"], id);
+    assert!((first["summary"]["phase_margin_deg"].as_f64().unwrap() - 52.9352).abs() < 1e-3);
+    let got = c.get(&format!("/api/designs/{id}")).json();
+    assert_eq!(got["doc"], doc);
+    let up = c.send(
+        "PUT",
+        &format!("/api/designs/{id}"),
+        &json!({"doc": ch["doc"], "version": 1}),
+    );
+    assert_eq!(up.status, 200, "{}", up.body);
+    assert_eq!(up.json()["version"], 2);
+    let stale = c.send(
+        "PUT",
+        &format!("/api/designs/{id}"),
+        &json!({"doc": doc, "version": 1}),
+    );
+    assert_eq!(stale.status, 409, "{}", stale.body);
+    assert!(
+        stale.json()["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("version 2")
+    );
+    let rn = c.send(
+        "PATCH",
+        &format!("/api/designs/{id}"),
+        &json!({"name": "motor A"}),
+    );
+    assert_eq!(rn.json()["name"], "motor A");
+    let dup = c
+        .send("POST", &format!("/api/designs/{id}/duplicate"), &json!({}))
+        .json();
+    assert_eq!(dup["name"], "motor A (copy)");
+    let cmp = c
+        .send("POST", "/api/compare", &json!({"a": id, "b": dup["id"]}))
+        .json();
+    assert_eq!(cmp["a"]["metrics"]["stable"], true);
+    assert_eq!(cmp["a"]["doc"]["cdm"], cmp["b"]["doc"]["cdm"]);
+    assert_eq!(cmp["b"]["name"], "motor A (copy)");
+    // export: the design file runs through `seigyo design`'s builder to the same controller
+    let t = c.get(&format!("/api/designs/{id}/export?format=toml"));
+    assert_eq!(t.status, 200);
+    assert!(
+        t.header("content-disposition")
+            .unwrap()
+            .contains("motor_A.toml")
+    );
+    let rep = seigyo_report::design::build(&t.body, "export").unwrap();
+    let d0 = &rep.results["designs"][0];
+    assert_eq!(floats(&d0["design"]["bc"]), [2.125, 3.4375]);
+    assert!(rep.figures.iter().any(|f| f.1 == "cdm"));
+    let h = c.get(&format!("/api/designs/{id}/export?format=html"));
+    assert!(h.body.starts_with("<!DOCTYPE html>") && h.body.contains("<svg"));
+    let code = c.get(&format!("/api/designs/{id}/export?format=runtime&ts=0.01"));
+    // seed 003's controller differentiates the output (deg Bc > deg Ac): no causal difference equation
+    assert_eq!(code.status, 422, "{}", code.body);
+    assert!(code.body.contains("improper"), "{}", code.body);
+    assert_eq!(
+        c.get(&format!("/api/designs/{id}/export?format=pdf"))
+            .status,
+        400
+    );
+    assert_eq!(
+        c.send("DELETE", &format!("/api/designs/{id}"), &json!({}))
+            .status,
+        200
+    );
+    assert_eq!(c.get(&format!("/api/designs/{id}")).status, 404);
+    assert_eq!(c.get("/api/health").json()["ok"], true);
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pid_pole_placement_and_smith_agree_with_the_core() {
+    let (running, c, dir) = studio(Duration::from_secs(30));
+    let mut doc = c.get("/api/default").json();
+    // AMIGO on the FOPTD plant of seed 001
+    doc["plant"] = json!({"mode": "expr", "expr": "exp(-0.1*s)/(0.1*s+1)"});
+    doc["method"] = json!("pid");
+    doc["pid"]["rule"] = json!("amigo");
+    let ev = c.send("POST", "/api/optimize", &json!({"doc": doc}));
+    assert_eq!(ev.status, 200, "{}", ev.body);
+    let ev = ev.json();
+    let g = seigyo::expr::parse("exp(-0.1*s)/(0.1*s+1)").unwrap();
+    let t = seigyo::pid::rule(
+        &g,
+        seigyo::pid::Rule::Amigo,
+        seigyo::pid::Form::Pid,
+        seigyo::fit::FitMethod::Step,
+    )
+    .unwrap();
+    for (k, v) in [("kp", t.pid.kp), ("ki", t.pid.ki), ("kd", t.pid.kd)] {
+        assert!(
+            (ev["doc"]["pid"][k].as_f64().unwrap() - v).abs() < 1e-12,
+            "{k}"
+        );
+    }
+    let code = c.send(
+        "POST",
+        "/api/export",
+        &json!({"doc": ev["doc"], "format": "runtime", "ts": 0.01, "algorithm": "velocity"}),
+    );
+    assert!(code.body.contains("VelocityPid"), "{}", code.body);
+    // pole placement at 40 Hz on seed 000's valve, with the 160 Hz filter: stable with the exact delay
+    let mut pp = doc.clone();
+    pp["plant"] = json!({"mode": "expr", "expr": "0.4*exp(-0.008*s)"});
+    pp["method"] = json!("pole-placement");
+    pp["pole_placement"] = json!({"placement": "multiple", "pole_hz": 40.0, "filter_hz": 160.0});
+    let ev = c.send("POST", "/api/evaluate", &json!({"doc": pp})).json();
+    let want = seigyo::pid::pole_placement(
+        &seigyo::expr::parse("0.4*exp(-0.008*s)").unwrap(),
+        seigyo::pid::Placement::Multiple,
+        2.0 * std::f64::consts::PI * 40.0,
+        2,
+    )
+    .unwrap();
+    assert!((ev["metrics"]["design"]["kp"].as_f64().unwrap() - want.kp.unwrap()).abs() < 1e-12);
+    assert_eq!(ev["metrics"]["stable"], true);
+    // the dead time keeps the characteristic equation a quasi-polynomial: no diagram, and a note says so
+    assert!(ev["figures"]["diagram"].is_null());
+    assert!(ev["notes"].to_string().contains("no coefficient diagram"));
+    // 70 Hz: unstable (seed 000's experiment)
+    pp["pole_placement"]["pole_hz"] = json!(70.0);
+    let ev = c.send("POST", "/api/evaluate", &json!({"doc": pp})).json();
+    assert_eq!(ev["metrics"]["stable"], false);
+    // Smith predictor: calculation optimize puts the IMC PI of the model (T = 1: kp = 1/lambda,
+    // ki = 1/lambda for exp(-s)/(s+1))
+    let mut sm = doc.clone();
+    sm["plant"] = json!({"mode": "expr", "expr": "exp(-1.2*s)/(s+1)"});
+    sm["method"] = json!("smith");
+    sm["smith"] = json!({"model": "exp(-1*s)/(s+1)", "kp": 1.0, "ki": 1.0, "lambda": 0.5});
+    let ev = c.send("POST", "/api/optimize", &json!({"doc": sm}));
+    assert_eq!(ev.status, 200, "{}", ev.body);
+    let ev = ev.json();
+    assert!((ev["doc"]["smith"]["kp"].as_f64().unwrap() - 2.0).abs() < 1e-9);
+    assert!((ev["doc"]["smith"]["ki"].as_f64().unwrap() - 2.0).abs() < 1e-9);
+    assert_eq!(ev["metrics"]["stable"], true);
+    // a Smith predictor has no single rational controller to export
+    let code = c.send(
+        "POST",
+        "/api/export",
+        &json!({"doc": ev["doc"], "format": "runtime"}),
+    );
+    assert_eq!(code.status, 422, "{}", code.body);
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_input_is_validated_with_its_field() {
+    let (running, c, dir) = studio(Duration::from_secs(30));
+    let doc = c.get("/api/default").json();
+    let field_of = |a: &common::Answer| -> Vec<String> {
+        a.json()["error"]["fields"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["field"].as_str().unwrap().to_string())
+            .collect()
+    };
+    for (path, value, field) in [
+        ("/plant/ap", json!("0.25 1.25 x"), "plant.ap"),
+        ("/plant/bp", json!("1 2 3 4 5"), "plant.bp"),
+        ("/plant/delay", json!(-1.0), "plant.delay"),
+        ("/cdm/tau_range", json!([5.0, 1.0]), "cdm.tau_range"),
+        ("/cdm/gamma", json!([2.5, -1.0]), "cdm.gamma"),
+        ("/method", json!("magic"), "method"),
+        ("/settling_band", json!(2.0), "settling_band"),
+    ] {
+        let mut d = doc.clone();
+        *d.pointer_mut(path).unwrap() = value;
+        let a = c.send("POST", "/api/evaluate", &json!({"doc": d}));
+        assert_eq!(a.status, 400, "{path}: {}", a.body);
+        assert_eq!(field_of(&a), [field], "{path}");
+    }
+    let mut d = doc.clone();
+    d["plant"] = json!({"mode": "expr", "expr": "exp(0.1*s)/(s+1)"});
+    let a = c.send("POST", "/api/evaluate", &json!({"doc": d}));
+    assert_eq!(field_of(&a), ["plant.expr"], "{}", a.body);
+    // unknown fields and wrong types name themselves; nothing panics
+    let a = c.send("POST", "/api/evaluate", &json!({"doc": doc, "colour": 3}));
+    assert_eq!(a.status, 400);
+    assert!(a.body.contains("colour"), "{}", a.body);
+    let mut d = doc.clone();
+    d["cdm"]["ac_deg"] = json!("one");
+    let a = c.send("POST", "/api/evaluate", &json!({"doc": d}));
+    assert!(a.status == 400 && a.body.contains("ac_deg"), "{}", a.body);
+    let a = c.send(
+        "POST",
+        "/api/evaluate",
+        &json!({"doc": doc, "set": {"key": "cdm.nothing", "value": 1.0}}),
+    );
+    assert_eq!(field_of(&a), ["cdm.nothing"]);
+    let h = c.host();
+    let a = raw(
+        c.port,
+        "POST",
+        "/api/evaluate",
+        &[("Host", &h), ("X-Seigyo-Token", &c.token)],
+        b"{not json",
+    );
+    assert_eq!(a.status, 400);
+    assert_eq!(a.json()["error"]["kind"], "bad_request");
+    assert_eq!(c.get("/api/designs/abc").status, 400);
+    assert_eq!(c.get("/api/designs/999999").status, 404);
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn token_host_origin_size_and_paths_are_guarded() {
+    let (running, c, dir) = studio(Duration::from_secs(30));
+    let h = c.host();
+    let port = c.port;
+    // no token, a wrong token: 401, for the page and the API
+    for path in ["/", "/api/designs", "/api/default"] {
+        assert_eq!(
+            raw(port, "GET", path, &[("Host", &h)], b"").status,
+            401,
+            "{path}"
+        );
+        assert_eq!(
+            raw(
+                port,
+                "GET",
+                path,
+                &[("Host", &h), ("X-Seigyo-Token", "0123456789abcdef")],
+                b""
+            )
+            .status,
+            401
+        );
+    }
+    let page = raw(
+        port,
+        "GET",
+        &format!("/?token={}", c.token),
+        &[("Host", &h)],
+        b"",
+    );
+    assert_eq!(page.status, 200);
+    assert!(page.body.contains("seigyo studio"));
+    assert!(
+        page.header("content-security-policy")
+            .unwrap()
+            .contains("default-src 'none'")
+    );
+    // a foreign Host (DNS rebinding) is refused even with the token
+    for host in [
+        "evil.example",
+        "evil.example:80",
+        &format!("127.0.0.2:{port}"),
+        "",
+    ] {
+        let a = raw(
+            port,
+            "GET",
+            "/api/designs",
+            &[("Host", host), ("X-Seigyo-Token", &c.token)],
+            b"",
+        );
+        assert_eq!(a.status, 403, "Host {host}");
+    }
+    assert_eq!(
+        raw(
+            port,
+            "GET",
+            "/api/designs",
+            &[
+                ("Host", &format!("localhost:{port}")),
+                ("X-Seigyo-Token", &c.token)
+            ],
+            b""
+        )
+        .status,
+        200
+    );
+    // Origin: only the studio's own page
+    let evil = raw(
+        port,
+        "POST",
+        "/api/designs",
+        &[
+            ("Host", &h),
+            ("X-Seigyo-Token", &c.token),
+            ("Origin", "http://evil.example"),
+            ("Content-Type", "application/json"),
+        ],
+        b"{}",
+    );
+    assert_eq!(evil.status, 403);
+    let own = raw(
+        port,
+        "GET",
+        "/api/designs",
+        &[
+            ("Host", &h),
+            ("X-Seigyo-Token", &c.token),
+            ("Origin", &format!("http://{h}")),
+        ],
+        b"",
+    );
+    assert_eq!(own.status, 200);
+    // bodies over 256 KiB
+    let big = vec![b' '; 300 * 1024];
+    let a = raw(
+        port,
+        "POST",
+        "/api/evaluate",
+        &[("Host", &h), ("X-Seigyo-Token", &c.token)],
+        &big,
+    );
+    assert_eq!(a.status, 413);
+    // paths: nothing outside the routes, never a file
+    for path in [
+        "/../../etc/passwd",
+        "/%2e%2e/%2e%2e/etc/passwd",
+        "/api/designs/..%2F..%2Fetc%2Fpasswd",
+        "/static/../Cargo.toml",
+        "/ui.html",
+    ] {
+        let a = raw(
+            port,
+            "GET",
+            path,
+            &[("Host", &h), ("X-Seigyo-Token", &c.token)],
+            b"",
+        );
+        assert!(a.status == 404 || a.status == 400, "{path}: {}", a.status);
+        assert!(!a.body.contains("root:") && !a.body.contains("[package]"));
+    }
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_long_computation_answers_with_an_error_and_the_server_keeps_serving() {
+    let (running, c, dir) = studio(Duration::from_millis(40));
+    let mut doc = c.get("/api/default").json();
+    // an IAE optimisation on a 12th-order plant with dead time: far longer than the 40 ms deadline
+    doc["plant"] = json!({"mode": "expr", "expr": "exp(-5*s)/(s+1)^12"});
+    doc["method"] = json!("pid");
+    doc["pid"]["rule"] = json!("optimal");
+    let t0 = std::time::Instant::now();
+    let a = c.send("POST", "/api/optimize", &json!({"doc": doc}));
+    assert_eq!(a.status, 503, "{}", a.body);
+    assert_eq!(a.json()["error"]["kind"], "timeout");
+    assert!(t0.elapsed() < Duration::from_secs(5));
+    // the server still answers (the abandoned computation holds one of the pool's permits at most)
+    assert_eq!(c.get("/api/default").status, 200);
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn two_tabs_saving_the_same_version_one_wins() {
+    let (running, c, dir) = studio(Duration::from_secs(30));
+    let doc = c.get("/api/default").json();
+    let row = c.send("POST", "/api/designs", &json!({"doc": doc})).json();
+    let id = row["id"].as_i64().unwrap();
+    let hs: Vec<_> = (0..2)
+        .map(|k| {
+            let c = c.clone();
+            let mut d = doc.clone();
+            d["name"] = json!(format!("tab {k}"));
+            std::thread::spawn(move || {
+                c.send(
+                    "PUT",
+                    &format!("/api/designs/{id}"),
+                    &json!({"doc": d, "version": 1}),
+                )
+                .status
+            })
+        })
+        .collect();
+    let mut codes: Vec<u16> = hs.into_iter().map(|h| h.join().unwrap()).collect();
+    codes.sort();
+    assert_eq!(codes, [200, 409]);
+    assert_eq!(c.get(&format!("/api/designs/{id}")).json()["version"], 2);
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
