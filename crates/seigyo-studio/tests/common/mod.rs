@@ -27,8 +27,19 @@ impl Answer {
 
 /// Sends one request with exactly these headers (plus Content-Length and Connection: close).
 pub fn raw(port: u16, method: &str, path: &str, headers: &[(&str, &str)], body: &[u8]) -> Answer {
-    let mut s = TcpStream::connect(("127.0.0.1", port)).expect("connect");
-    s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+    try_raw(port, method, path, headers, body).expect("request")
+}
+
+/// [`raw`], with a connection failure (a killed server) as an error.
+pub fn try_raw(
+    port: u16,
+    method: &str,
+    path: &str,
+    headers: &[(&str, &str)],
+    body: &[u8],
+) -> std::io::Result<Answer> {
+    let mut s = TcpStream::connect(("127.0.0.1", port))?;
+    s.set_read_timeout(Some(Duration::from_secs(60)))?;
     let mut req = format!("{method} {path} HTTP/1.1\r\n");
     for (k, v) in headers {
         req += &format!("{k}: {v}\r\n");
@@ -37,11 +48,14 @@ pub fn raw(port: u16, method: &str, path: &str, headers: &[(&str, &str)], body: 
         "Content-Length: {}\r\nConnection: close\r\n\r\n",
         body.len()
     );
-    s.write_all(req.as_bytes()).unwrap();
-    s.write_all(body).unwrap();
+    s.write_all(req.as_bytes())?;
+    s.write_all(body)?;
     let mut buf = Vec::new();
-    s.read_to_end(&mut buf).expect("read");
-    parse(&buf)
+    s.read_to_end(&mut buf)?;
+    if !buf.windows(4).any(|w| w == b"\r\n\r\n") {
+        return Err(std::io::Error::other("incomplete answer"));
+    }
+    Ok(parse(&buf))
 }
 
 fn parse(buf: &[u8]) -> Answer {
@@ -105,8 +119,16 @@ impl Client {
         )
     }
     pub fn send(&self, method: &str, path: &str, body: &serde_json::Value) -> Answer {
+        self.try_send(method, path, body).expect("request")
+    }
+    pub fn try_send(
+        &self,
+        method: &str,
+        path: &str,
+        body: &serde_json::Value,
+    ) -> std::io::Result<Answer> {
         let h = self.host();
-        raw(
+        try_raw(
             self.port,
             method,
             path,
