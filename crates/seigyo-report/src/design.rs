@@ -62,31 +62,8 @@ pub struct AnalysisSpec {
     pub roots: Option<usize>,
 }
 
-#[derive(Debug, Deserialize, Serialize, Default, Clone)]
-#[serde(deny_unknown_fields)]
-pub struct SpecFile {
-    pub overshoot_pct: Option<f64>,
-    pub rise_time: Option<f64>,
-    pub settling_time: Option<f64>,
-    pub pm_deg: Option<f64>,
-    pub gm_db: Option<f64>,
-    pub ms: Option<f64>,
-    pub u_max: Option<f64>,
-}
-
-impl SpecFile {
-    fn core(&self) -> seigyo::pid::Spec {
-        seigyo::pid::Spec {
-            overshoot_pct: self.overshoot_pct,
-            rise_time: self.rise_time,
-            settling_time: self.settling_time,
-            pm_deg: self.pm_deg,
-            gm_db: self.gm_db,
-            ms: self.ms,
-            u_max: self.u_max,
-        }
-    }
-}
+/// The `[spec]` table: the core's specification.
+pub type SpecFile = seigyo::pid::Spec;
 
 #[derive(Debug, Deserialize, Serialize, Default, Clone)]
 #[serde(deny_unknown_fields)]
@@ -426,7 +403,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
                         }
                     };
                     let spec = if rule == "spec" {
-                        let sp = ctx.spec.map(|x| x.core()).unwrap_or_default();
+                        let sp = ctx.spec.cloned().unwrap_or_default();
                         if sp.is_empty() {
                             return Err(format!(
                                 "design '{}': rule spec needs a [spec] table with at least one bound",

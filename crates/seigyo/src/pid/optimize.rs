@@ -55,8 +55,10 @@ pub enum StepInput {
     Disturbance,
 }
 
-/// Step-response and loop specifications (all optional; `None` is no constraint).
-#[derive(Clone, Debug, Default, Serialize)]
+/// Step-response and loop specifications (all optional; `None` is no constraint). Design files read it
+/// as their `[spec]` table.
+#[derive(Clone, Debug, Default, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Spec {
     /// Largest overshoot of the reference step (%).
     pub overshoot_pct: Option<f64>,
