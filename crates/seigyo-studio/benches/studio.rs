@@ -1,6 +1,7 @@
 //! What one change on the design screen costs (the server's work for a redraw: the design analysed with the
 //! exact delay and the four figures rendered): `cargo bench -p seigyo-studio`.
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
 
 use seigyo_studio::compute::{evaluate, set_param};
 use seigyo_studio::model::Doc;
