@@ -165,6 +165,9 @@ pub fn to_file(d: &Doc, solve: bool) -> Result<File, Vec<FieldError>> {
                 if p.rule == "optimal" {
                     ds.criterion = Some("iae".into());
                 }
+                if p.rule == "optimal" || p.rule == "spec" {
+                    ds.n = Some(10.0);
+                }
             } else {
                 ds.kp = Some(p.kp);
                 ds.ki = Some(p.ki);
@@ -202,7 +205,7 @@ pub fn to_file(d: &Doc, solve: bool) -> Result<File, Vec<FieldError>> {
             rise: None,
             roots: Some(8),
         }),
-        spec: None,
+        spec: (!d.spec.is_empty()).then(|| d.spec.clone()),
         design: vec![ds],
         plot: vec![],
     })
@@ -318,6 +321,7 @@ pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
         "iae": j["step"]["iae"],
         "gamma": gamma, "tau": tau,
         "spectral_abscissa": j["spectral_abscissa"],
+        "spec": j["spec"],
         "design": jd,
     });
     let parameters = parameters(&doc, &metrics);

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// A design as the studio edits it.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Doc {
     /// The design's name (the results list shows it).
@@ -23,6 +23,9 @@ pub struct Doc {
     pub smith: SmithDoc,
     /// Settling band of the step metrics (fraction), 0.02 by default.
     pub settling_band: f64,
+    /// Specifications: checked on every design (met or not, on the design screen), and the constraints of
+    /// the PID rule `spec`.
+    pub spec: seigyo::pid::Spec,
 }
 
 impl Default for Doc {
@@ -38,6 +41,7 @@ impl Default for Doc {
             pole_placement: PoleDoc::default(),
             smith: SmithDoc::default(),
             settling_band: 0.02,
+            spec: seigyo::pid::Spec::default(),
         }
     }
 }
@@ -261,6 +265,34 @@ pub fn validate(d: &Doc) -> Vec<FieldError> {
             format!("expr or coeffs, not '{other}'"),
         )),
     }
+    let sp = &d.spec;
+    for (f, v) in [
+        ("spec.overshoot_pct", sp.overshoot_pct),
+        ("spec.rise_time", sp.rise_time),
+        ("spec.settling_time", sp.settling_time),
+        ("spec.pm_deg", sp.pm_deg),
+        ("spec.gm_db", sp.gm_db),
+        ("spec.ms", sp.ms),
+        ("spec.u_max", sp.u_max),
+    ] {
+        if let Some(v) = v {
+            if !(finite(v) && v >= 0.0) {
+                e.push(FieldError::new(f, "a bound >= 0 (empty for none)"));
+            }
+        }
+    }
+    if sp.ms.is_some_and(|m| m <= 1.0) {
+        e.push(FieldError::new(
+            "spec.ms",
+            "Ms is at least 1: a bound must exceed 1",
+        ));
+    }
+    if d.method == "pid" && d.pid.rule == "spec" && sp.is_empty() {
+        e.push(FieldError::new(
+            "spec.overshoot_pct",
+            "the rule 'specification' needs at least one bound",
+        ));
+    }
     if !(d.settling_band > 0.0 && d.settling_band < 0.5) {
         e.push(FieldError::new(
             "settling_band",
@@ -378,7 +410,7 @@ pub fn validate(d: &Doc) -> Vec<FieldError> {
 }
 
 /// The PID rules "calculation optimize" can run.
-pub const RULES: [&str; 10] = [
+pub const RULES: [&str; 11] = [
     "zn-ultimate",
     "zn-step",
     "takahashi",
@@ -389,4 +421,5 @@ pub const RULES: [&str; 10] = [
     "amigo",
     "kitamori",
     "optimal",
+    "spec",
 ];

@@ -490,3 +490,49 @@ fn two_tabs_saving_the_same_version_one_wins() {
     running.stop();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn specifications_are_checked_and_drive_the_spec_rule() {
+    let (running, c, dir) = studio(Duration::from_secs(60));
+    let mut doc = c.get("/api/default").json();
+    // seed 003: overshoot 0.96 % meets <= 5 %, PM 52.9 deg misses >= 60 deg
+    doc["spec"] = json!({"overshoot_pct": 5.0, "pm_deg": 60.0});
+    let ev = c.send("POST", "/api/optimize", &json!({"doc": doc})).json();
+    let rows = ev["metrics"]["spec"].as_array().unwrap();
+    let met = |n: &str| {
+        rows.iter().find(|r| r["name"] == n).unwrap()["met"]
+            .as_bool()
+            .unwrap()
+    };
+    assert!(met("overshoot_pct") && !met("pm_deg"), "{rows:?}");
+    // the PID rule "spec" meets its bounds on the seed 001 plant (checked by the design's own analysis)
+    let mut p = doc.clone();
+    p["plant"] = json!({"mode": "expr", "expr": "exp(-0.1*s)/(0.1*s+1)"});
+    p["method"] = json!("pid");
+    p["pid"]["rule"] = json!("spec");
+    p["spec"] = json!({"overshoot_pct": 5.0, "pm_deg": 60.0});
+    let ev = c.send("POST", "/api/optimize", &json!({"doc": p}));
+    assert_eq!(ev.status, 200, "{}", ev.body);
+    let ev = ev.json();
+    assert!(
+        ev["metrics"]["spec"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|r| r["met"] == true),
+        "{}",
+        ev["metrics"]["spec"]
+    );
+    assert!(ev["metrics"]["overshoot_pct"].as_f64().unwrap() <= 5.0 + 1e-6);
+    assert!(ev["metrics"]["phase_margin_deg"].as_f64().unwrap() >= 60.0 - 1e-6);
+    // the rule needs a bound; a bound must be sensible
+    p["spec"] = json!({});
+    let a = c.send("POST", "/api/optimize", &json!({"doc": p}));
+    assert_eq!(a.status, 400);
+    assert!(a.body.contains("spec.overshoot_pct"), "{}", a.body);
+    p["spec"] = json!({"ms": 0.5});
+    let a = c.send("POST", "/api/optimize", &json!({"doc": p}));
+    assert!(a.status == 400 && a.body.contains("spec.ms"), "{}", a.body);
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
