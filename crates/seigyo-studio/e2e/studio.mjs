@@ -54,6 +54,10 @@ try {
   const apErr = await page.textContent('[data-err="plant.ap"]');
   if (!/column/.test(apErr)) fail("the Ap error does not name the column: " + apErr);
   await page.fill("#f-ap", "0.25 1.25 1 0");
+  if ((await page.textContent('[data-err="plant.ap"]')) !== "") fail("the error stays after the field is corrected");
+  // specifications, checked on the design screen
+  await page.fill("#f-sp-os", "5");
+  await page.fill("#f-sp-pm", "50");
   await page.screenshot({ path: outDir + "/studio-parameters.png", fullPage: true });
 
   // 2. Calculation optimize -> design screen: Bc = 2.125 s + 3.125 (seed 003: 3.15 is a misprint).
@@ -63,6 +67,7 @@ try {
   if (!ctl.includes("2.125") || !ctl.includes("3.125")) fail("unexpected controller: " + ctl);
   const pm = await page.textContent("#d-metrics");
   if (!pm.includes("52.94")) fail("the phase margin 52.94 deg is not shown: " + pm);
+  if (!pm.includes("overshoot ≤ 5") || !pm.includes("PM ≥ 50") || pm.includes("not met")) fail("specifications: " + pm);
   for (const f of ["#fig-diagram svg", "#fig-step svg", "#fig-bode svg", "#fig-roots svg"]) {
     if ((await page.$$(f)).length !== 1) fail("missing figure " + f);
   }
