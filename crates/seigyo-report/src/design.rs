@@ -132,6 +132,8 @@ pub struct PlotSpec {
     pub placement: Option<String>,
     /// Title (default: from the kind and the plant).
     pub title: Option<String>,
+    /// Size `[width, height]` in pixels (default: the kind's own).
+    pub size: Option<[u32; 2]>,
     /// Simulation horizon (s) of step, disturbance and digital plots.
     pub horizon: Option<f64>,
     // roots: a characteristic quasi-polynomial in `s` and the parameter
@@ -798,8 +800,21 @@ pub fn build(text: &str, origin: &str) -> Result<Report, (u8, String)> {
                 })
                 .collect::<Result<_, _>>()?,
         };
-        let (fig, data) = figure(&g, &f.plant.expr, &ctx, p, &chosen)
+        let (mut fig, data) = figure(&g, &f.plant.expr, &ctx, p, &chosen)
             .map_err(|x| (1, format!("{}: plot '{}': {x}", path.display(), p.file)))?;
+        if let Some([w, h]) = p.size {
+            if !((200..=4000).contains(&w) && (200..=4000).contains(&h)) {
+                return Err((
+                    2,
+                    format!(
+                        "{}: plot '{}': size must be [width, height] between 200 and 4000 pixels, got [{w}, {h}]",
+                        path.display(),
+                        p.file
+                    ),
+                ));
+            }
+            fig.size = (w, h);
+        }
         let svg =
             seigyo_plot::render_svg(&fig).map_err(|x| (1, format!("plot '{}': {x}", p.file)))?;
         let file = format!("{}.svg", p.file);

@@ -127,7 +127,8 @@ try {
   await boxes.nth(0).check();
   await boxes.nth(1).check();
   await page.click("#btn-compare");
-  await page.waitForFunction(() => document.querySelectorAll("#r-compare .card").length === 2);
+  await page.waitForFunction(() => document.querySelectorAll("#r-compare .card").length === 3);
+  if ((await page.$$("#r-compare .card:first-child svg")).length !== 3) fail("the overlay figures are missing");
   await page.screenshot({ path: outDir + "/studio-results.png", fullPage: true });
 
   // 5. The API refuses a request without the token (the browser cannot forge Host; the Rust tests do).

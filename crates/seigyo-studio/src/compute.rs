@@ -676,3 +676,46 @@ pub fn runtime_code(doc: &Doc, ts: f64, algorithm: &str) -> Result<String, Failu
         .map_err(|e| Failure::Compute(e.to_string()))?;
     Ok(out.snippet)
 }
+
+/// Two designs overlaid, as `seigyo design` draws several designs: reference steps, disturbance steps and
+/// the loops' Bode plots, each design in its colour with its margins in the legend. Returns the three SVGs.
+pub fn compare_figures(a: &Doc, b: &Doc) -> Result<Vec<(String, String)>, Failure> {
+    let fa = to_file(a, false).map_err(Failure::Fields)?;
+    let fb = to_file(b, false).map_err(Failure::Fields)?;
+    let mut f = fa.clone();
+    let mut da = fa.design[0].clone();
+    let mut db = fb.design[0].clone();
+    da.name = format!("A: {}", da.name);
+    db.name = format!("B: {}", db.name);
+    // each design on its own plant
+    da.plant = Some(fa.plant.expr.clone());
+    db.plant = Some(fb.plant.expr.clone());
+    f.design = vec![da, db];
+    f.title = Some("Comparison".into());
+    let plot = |kind: &str| PlotSpec {
+        kind: kind.into(),
+        file: kind.into(),
+        title: Some(
+            match kind {
+                "step" => "Reference steps",
+                "disturbance" => "Input-disturbance steps",
+                _ => "Loops (margins in the legend)",
+            }
+            .into(),
+        ),
+        size: Some(if kind == "bode" {
+            [620, 680]
+        } else {
+            [620, 440]
+        }),
+        ..Default::default()
+    };
+    f.plot = vec![plot("step"), plot("disturbance"), plot("bode")];
+    let text = toml::to_string(&f).map_err(|e| Failure::Compute(e.to_string()))?;
+    let r =
+        seigyo_report::design::build(&text, "comparison").map_err(|(_, m)| Failure::Compute(m))?;
+    Ok(r.figures
+        .into_iter()
+        .map(|(_, kind, svg)| (kind, responsive(svg)))
+        .collect())
+}

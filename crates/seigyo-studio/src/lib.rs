@@ -686,6 +686,12 @@ async fn compare(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
     let s = st.clone();
     let v = compute(&st, move || -> Result<Value, ApiError> {
         let mut out = json!({});
+        let (da, db) = (s.store.get(r.a)?.doc, s.store.get(r.b)?.doc);
+        out["overlay"] = compute::compare_figures(&da, &db)?
+            .into_iter()
+            .map(|(k, svg)| (k, Value::String(svg)))
+            .collect::<serde_json::Map<_, _>>()
+            .into();
         for (k, id) in [("a", r.a), ("b", r.b)] {
             let saved = s.store.get(id)?;
             let ev = compute::evaluate(&saved.doc, false)?;

@@ -146,6 +146,14 @@ fn seed_003_design_save_list_export() {
     assert_eq!(cmp["a"]["metrics"]["stable"], true);
     assert_eq!(cmp["a"]["doc"]["cdm"], cmp["b"]["doc"]["cdm"]);
     assert_eq!(cmp["b"]["name"], "motor A (copy)");
+    // the overlay: both designs in each figure, one legend entry each
+    for k in ["step", "disturbance", "bode"] {
+        let svg = cmp["overlay"][k].as_str().unwrap();
+        assert!(
+            svg.contains("A: motor A") && svg.contains("B: motor A (copy)"),
+            "{k}"
+        );
+    }
     // export: the design file runs through `seigyo design`'s builder to the same controller
     let t = c.get(&format!("/api/designs/{id}/export?format=toml"));
     assert_eq!(t.status, 200);
