@@ -184,3 +184,32 @@ fn database_survives_kill_9_during_saves() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn studio_refuses_a_bad_database_path_and_a_busy_port() {
+    let out = Command::new(env!("CARGO_BIN_EXE_seigyo"))
+        .args([
+            "studio",
+            "--port",
+            "0",
+            "--no-open",
+            "--db",
+            "/proc/no-such-dir/studio.sqlite3",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/proc/no-such-dir"));
+    let dir = tmp("busy");
+    let (mut child, c) = spawn_studio(&dir.join("a.sqlite3"));
+    let out = Command::new(env!("CARGO_BIN_EXE_seigyo"))
+        .args(["studio", "--no-open", "--port", &c.port.to_string(), "--db"])
+        .arg(dir.join("b.sqlite3"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot listen"));
+    let _ = child.kill();
+    let _ = child.wait();
+    let _ = std::fs::remove_dir_all(&dir);
+}
