@@ -1972,8 +1972,16 @@ fn export_cmd(a: ExportArgs) -> Out {
         (None, None) => return Err(usage("give a controller EXPR or --pid K,Ti,Td".into())),
         (None, Some(p)) => {
             let g = parse_numbers(p, 3, "--pid")?;
-            let out =
-                seigyo_report::codegen::pid(g[0], g[1], g[2], a.ts, &a.algorithm, limits, sc)?;
+            let out = seigyo_report::codegen::pid(
+                g[0],
+                g[1],
+                g[2],
+                None,
+                a.ts,
+                &a.algorithm,
+                limits,
+                sc,
+            )?;
             (out.snippet, out.data)
         }
         (Some(e), None) => {

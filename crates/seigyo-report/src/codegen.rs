@@ -36,11 +36,14 @@ fn check_scalar(sc: &str) -> Result<(), TextError> {
 }
 
 /// A digital PID `K (1 + 1/(Ti s) + Td s)` (`Ti = inf` for none) at sample time `ts`, `algorithm`
-/// `position` or `velocity`, with optional output limits (clamping anti-windup for the position algorithm).
+/// `position` or `velocity`, with optional output limits (clamping anti-windup for the position algorithm)
+/// and derivative filter `Td/N` (`n`).
+#[allow(clippy::too_many_arguments)]
 pub fn pid(
     k: f64,
     ti: f64,
     td: f64,
+    n: Option<f64>,
     ts: f64,
     algorithm: &str,
     limits: Option<(f64, f64)>,
@@ -89,6 +92,14 @@ pub fn pid(
         lit(td, sc),
         lit(ts, sc)
     );
+    if let Some(n) = n {
+        if !(n > 0.0 && n.is_finite()) {
+            return Err(TextError::Usage(format!(
+                "the derivative filter divisor N must be positive, got {n}"
+            )));
+        }
+        body += &format!("    cfg.n = Some({});\n", lit(n, sc));
+    }
     if let Some((lo, hi)) = limits {
         body += &format!(
             "    cfg.limits = ({}, {});\n    cfg.anti_windup = AntiWindup::Clamping;\n",
@@ -101,7 +112,7 @@ pub fn pid(
         algorithm, ts
     );
     let v = json!({"kind": "pid", "algorithm": algorithm, "k": k, "ti": if ti.is_finite() { json!(ti) } else { Value::Null }, "td": td, "ts": ts,
-        "limits": limits.map(|(l, h)| json!([l, h])), "scalar": sc});
+        "limits": limits.map(|(l, h)| json!([l, h])), "n": n, "scalar": sc});
     Ok(Generated { snippet, data: v })
 }
 

@@ -652,18 +652,16 @@ pub fn runtime_code(doc: &Doc, ts: f64, algorithm: &str) -> Result<String, Failu
         .next()
         .ok_or_else(|| Failure::Compute("no design".into()))?;
     if let Some((pid, _)) = &d.pid {
+        if pid.kp == 0.0 {
+            return Err(Failure::Compute(
+                "the runtime's PID is in standard form K (1 + 1/(Ti s) + Td s): Kp must be nonzero"
+                    .into(),
+            ));
+        }
         let sf = pid.standard();
         let ti = sf.ti.unwrap_or(f64::INFINITY);
-        let out = seigyo_report::codegen::pid(
-            sf.k,
-            ti,
-            if sf.td.is_finite() { sf.td } else { 0.0 },
-            ts,
-            algorithm,
-            None,
-            "f32",
-        )
-        .map_err(|e| Failure::Compute(e.to_string()))?;
+        let out = seigyo_report::codegen::pid(sf.k, ti, sf.td, sf.n, ts, algorithm, None, "f32")
+            .map_err(|e| Failure::Compute(e.to_string()))?;
         return Ok(out.snippet);
     }
     let c: Tf = d.controller.ok_or_else(|| {

@@ -219,6 +219,20 @@ fn pid_pole_placement_and_smith_agree_with_the_core() {
         &json!({"doc": ev["doc"], "format": "runtime", "ts": 0.01, "algorithm": "velocity"}),
     );
     assert!(code.body.contains("VelocityPid"), "{}", code.body);
+    // AMIGO's PID has an ideal derivative; a filtered one carries N = Td/tf into the runtime
+    let mut f = ev["doc"].clone();
+    f["pid"]["tf"] = json!(0.002);
+    let code = c.send(
+        "POST",
+        "/api/export",
+        &json!({"doc": f, "format": "runtime", "ts": 0.001}),
+    );
+    let n = t.pid.kd / t.pid.kp / 0.002;
+    assert!(
+        code.body.contains(&format!("cfg.n = Some({n:e}_f32)")),
+        "{n}: {}",
+        code.body
+    );
     // pole placement at 40 Hz on seed 000's valve, with the 160 Hz filter: stable with the exact delay
     let mut pp = doc.clone();
     pp["plant"] = json!({"mode": "expr", "expr": "0.4*exp(-0.008*s)"});
