@@ -204,16 +204,22 @@ impl Store {
         Ok(self.get(id)?.row)
     }
 
-    /// Renames design `id` (its document's name too).
+    /// Renames design `id` (its document's name too), read and written in one transaction so that a save
+    /// from another tab in between is not lost.
     pub fn rename(&self, id: i64, name: &str) -> Result<Row, DbError> {
-        let mut s = self.get(id)?;
-        s.doc.name = name.to_string();
         let mut c = self.conn();
         let tx = c.transaction()?;
+        let text: String = tx
+            .query_row("SELECT doc FROM designs WHERE id = ?1", [id], |r| r.get(0))
+            .optional()?
+            .ok_or(DbError::NotFound(id))?;
+        let mut doc: Doc = serde_json::from_str(&text)
+            .map_err(|e| DbError::Sqlite(format!("design {id} is unreadable: {e}")))?;
+        doc.name = name.to_string();
         tx.execute(
             "UPDATE designs SET name = ?1, doc = ?2, version = version + 1,
              updated = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = ?3",
-            params![name, json(&s.doc)?, id],
+            params![name, json(&doc)?, id],
         )?;
         tx.commit()?;
         drop(c);
