@@ -303,7 +303,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
             .map_err(e)?;
             let st = structure(d)?;
             let lp = seigyo::pid::loops(g, &p, st).map_err(e)?;
-            pid_of = Some((p.clone(), st));
+            pid_of = Some((p, st));
             controller_of = p.tf().ok();
             let sname = d.structure.as_deref().unwrap_or("pid");
             (
@@ -446,7 +446,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, String
                 t.structure
             };
             let lp = seigyo::pid::loops(g, &t.pid, st).map_err(e)?;
-            pid_of = Some((t.pid.clone(), st));
+            pid_of = Some((t.pid, st));
             controller_of = t.pid.tf().ok();
             (
                 lp.open_loop,
@@ -1553,7 +1553,7 @@ fn figure(
             );
             let pa = &mut f.panels[0];
             pa.lines = lines;
-            pa.x_label = format!("{name}");
+            pa.x_label = name.clone();
             pa.y_label = "real part of the root (1/s)".into();
             pa.hlines = vec![(0.0, String::new())];
             pa.legend = seigyo_plot::LegendAt::LowerRight;
@@ -1614,7 +1614,7 @@ fn figure(
                 .iter()
                 .find(|d| d.pid.is_some())
                 .ok_or("a digital plot needs a pid or tune design")?;
-            let (pid, st) = d.pid.clone().ok_or("no pid design")?;
+            let (pid, st) = d.pid.ok_or("no pid design")?;
             if pid.kp == 0.0 {
                 return Err("a digital plot needs a PID with Kp != 0 (the standard form)".into());
             }

@@ -19,10 +19,15 @@ fn bench(c: &mut Criterion) {
             black_box(evaluate(&d, false).unwrap())
         })
     });
-    let mut pid = Doc::default();
-    pid.method = "pid".into();
-    pid.plant.mode = "expr".into();
-    pid.plant.expr = "exp(-0.1*s)/(0.1*s+1)".into();
+    let pid = Doc {
+        method: "pid".into(),
+        plant: seigyo_studio::model::PlantDoc {
+            mode: "expr".into(),
+            expr: "exp(-0.1*s)/(0.1*s+1)".into(),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     g.bench_function("pid_foptd_gain_change", |b| {
         b.iter(|| black_box(evaluate(&pid, false).unwrap()))
     });

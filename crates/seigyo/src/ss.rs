@@ -224,7 +224,7 @@ impl StateSpace {
             return out;
         }
         let sia = Mat::from_fn(n, n, |i, j| {
-            C64::new(if i == j { 0.0 } else { 0.0 }, if i == j { w } else { 0.0 }) - self.a[(i, j)]
+            C64::new(0.0, if i == j { w } else { 0.0 }) - self.a[(i, j)]
         });
         let bc = Mat::from_fn(n, m, |i, j| C64::new(self.b[(i, j)], 0.0));
         let x = linalg::solve_complex(sia.as_ref(), bc.as_ref());
