@@ -522,26 +522,39 @@ fn figures(
     step: &seigyo::time::StepOptions,
     notes: &mut Vec<String>,
 ) -> Result<Figures, seigyo::Error> {
-    // coefficient diagram: the CDM design's P, else the closed loop's characteristic polynomial
-    let coeffs = match d.json["design"]["diagram_coeffs"].as_array() {
-        Some(_) => Some(floats(&d.json["design"]["diagram_coeffs"])),
-        None => d.reference.den().as_poly().map(|p| p.coeffs().to_vec()),
+    // coefficient diagram: the CDM design's P, else the closed loop's characteristic polynomial; with a
+    // dead time, that of the loop's Padé [2/2] model (said so)
+    let (coeffs, title) = match d.json["design"]["diagram_coeffs"].as_array() {
+        Some(_) => (
+            Some(floats(&d.json["design"]["diagram_coeffs"])),
+            "Coefficient diagram",
+        ),
+        None => match d.reference.den().as_poly() {
+            Some(p) => (Some(p.coeffs().to_vec()), "Coefficient diagram"),
+            None => {
+                let m = seigyo::approx::pade(&d.reference, 2, None)
+                    .ok()
+                    .and_then(|m| m.model.den().as_poly());
+                if m.is_some() {
+                    notes.push(
+                        "the characteristic equation has a dead time: the coefficient diagram is that of the loop's Padé [2/2] model (margins, steps and roots keep the delay exact)"
+                            .into(),
+                    );
+                }
+                (
+                    m.map(|p| p.coeffs().to_vec()),
+                    "Coefficient diagram (Padé [2/2] model of the loop)",
+                )
+            }
+        },
     };
     let diagram = match coeffs {
-        Some(c) if c.len() >= 3 => {
-            let mut f =
-                seigyo_report::design::diagram_figure(&Poly::new(c), "Coefficient diagram")?;
+        Some(c) if c.len() >= 3 && c.iter().all(|x| x.is_finite()) => {
+            let mut f = seigyo_report::design::diagram_figure(&Poly::new(c), title)?;
             f.size = (640, 720);
             Some(render(&f)?)
         }
-        Some(_) => None,
-        None => {
-            notes.push(
-                "no coefficient diagram: the characteristic equation has a dead time (CDM uses a Padé model)"
-                    .into(),
-            );
-            None
-        }
+        _ => None,
     };
     // steps: reference above, input disturbance below, on one horizon; an unstable loop is shown until
     // it has grown e^5-fold past its longest delay

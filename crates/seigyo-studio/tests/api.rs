@@ -248,9 +248,15 @@ fn pid_pole_placement_and_smith_agree_with_the_core() {
     .unwrap();
     assert!((ev["metrics"]["design"]["kp"].as_f64().unwrap() - want.kp.unwrap()).abs() < 1e-12);
     assert_eq!(ev["metrics"]["stable"], true);
-    // the dead time keeps the characteristic equation a quasi-polynomial: no diagram, and a note says so
-    assert!(ev["figures"]["diagram"].is_null());
-    assert!(ev["notes"].to_string().contains("no coefficient diagram"));
+    // the dead time keeps the characteristic equation a quasi-polynomial: the diagram is the Padé
+    // model's, and a note says so
+    assert!(
+        ev["figures"]["diagram"]
+            .as_str()
+            .unwrap()
+            .contains("Padé [2/2] model of the loop")
+    );
+    assert!(ev["notes"].to_string().contains("Padé [2/2] model"));
     // 70 Hz: unstable (seed 000's experiment)
     pp["pole_placement"]["pole_hz"] = json!(70.0);
     let ev = c.send("POST", "/api/evaluate", &json!({"doc": pp})).json();
