@@ -2178,6 +2178,26 @@ fn build_pid(a: &PidArgs) -> Result<seigyo::pid::Pid, Failure> {
     })
 }
 
+/// `--delays LO:HI:STEP` (s): the delays `LO, LO + STEP, ...` up to `HI`, at most `max` of them.
+fn parse_delays(text: &str, max: usize) -> Result<Vec<f64>, Failure> {
+    let bad = || {
+        usage(format!(
+            "--delays expects LO:HI:STEP in seconds with 0 < LO <= HI and STEP > 0 (at most {max} delays), got \"{text}\""
+        ))
+    };
+    let v: Vec<f64> = text
+        .split(':')
+        .map(|t| t.trim().parse::<f64>().map_err(|_| bad()))
+        .collect::<Result<_, _>>()?;
+    if v.len() != 3
+        || !(v[0] > 0.0 && v[1] >= v[0] && v[2] > 0.0 && (v[1] - v[0]) / v[2] <= max as f64)
+    {
+        return Err(bad());
+    }
+    let n = ((v[1] - v[0]) / v[2] + 1e-9).floor() as usize + 1;
+    Ok((0..n).map(|k| v[0] + k as f64 * v[2]).collect())
+}
+
 fn structure_of(s: &str, b: f64, c: f64) -> Result<seigyo::pid::Structure, Failure> {
     use seigyo::pid::Structure;
     Ok(match s {
@@ -2878,18 +2898,7 @@ fn plot_cmd(
         "delays" => {
             let g = parse_model(e)?;
             let pl = seigyo::pid::Placement::parse(placement)?;
-            let bad = || usage(format!("--delays expects LO:HI:STEP (s), got \"{delays}\""));
-            let v: Vec<f64> = delays
-                .split(':')
-                .map(|t| t.trim().parse::<f64>().map_err(|_| bad()))
-                .collect::<Result<_, _>>()?;
-            if v.len() != 3
-                || !(v[0] > 0.0 && v[1] >= v[0] && v[2] > 0.0 && (v[1] - v[0]) / v[2] <= 200.0)
-            {
-                return Err(bad());
-            }
-            let n = ((v[1] - v[0]) / v[2] + 1e-9).floor() as usize + 1;
-            let taus: Vec<f64> = (0..n).map(|k| v[0] + k as f64 * v[2]).collect();
+            let taus = parse_delays(delays, 200)?;
             design::delays_figure(&g, pl, placement, &taus)?
         }
         other => {
@@ -3060,22 +3069,7 @@ fn sweep_cmd(
     let per_delay = match delays {
         None => None,
         Some(d) => {
-            let bad = || {
-                usage(format!(
-                    "--delays expects LO:HI:STEP in seconds with 0 < LO <= HI and STEP > 0 (at most 1000 delays), got \"{d}\""
-                ))
-            };
-            let v: Vec<f64> = d
-                .split(':')
-                .map(|t| t.trim().parse::<f64>().map_err(|_| bad()))
-                .collect::<Result<_, _>>()?;
-            if v.len() != 3
-                || !(v[0] > 0.0 && v[1] >= v[0] && v[2] > 0.0 && (v[1] - v[0]) / v[2] <= 1000.0)
-            {
-                return Err(bad());
-            }
-            let n = ((v[1] - v[0]) / v[2] + 1e-9).floor() as usize + 1;
-            let taus: Vec<f64> = (0..n).map(|k| v[0] + k as f64 * v[2]).collect();
+            let taus = parse_delays(d, 1000)?;
             Some(pole_placement_delay_sweep(
                 &g, pl, from, to, step, 2, &taus,
             )?)

@@ -712,6 +712,15 @@ pub fn run(path: &Path, out: &Path) -> Result<(Value, String), (u8, String)> {
     Ok((report.results, summary))
 }
 
+/// Where a design file came from, for messages (`path.display()` as for a file on disk).
+struct Origin<'a>(&'a str);
+
+impl Origin<'_> {
+    fn display(&self) -> &str {
+        self.0
+    }
+}
+
 /// A built report, in memory.
 #[derive(Clone, Debug)]
 pub struct Report {
@@ -749,12 +758,6 @@ impl Report {
 /// Builds the report of the design file `text` (`origin` names it in messages); errors are
 /// `(exit code, message)`: 2 for a bad file, 1 for a computation that cannot be done.
 pub fn build(text: &str, origin: &str) -> Result<Report, (u8, String)> {
-    struct Origin<'a>(&'a str);
-    impl Origin<'_> {
-        fn display(&self) -> &str {
-            self.0
-        }
-    }
     let path = Origin(origin);
     let f: File = toml::from_str(text).map_err(|x| (2, format!("{}: {x}", path.display())))?;
     let (g, designs, step) = evaluate(&f, origin)?;
@@ -1142,12 +1145,6 @@ pub fn evaluate(
     f: &File,
     origin: &str,
 ) -> Result<(Tf, Vec<Designed>, seigyo::time::StepOptions), (u8, String)> {
-    struct Origin<'a>(&'a str);
-    impl Origin<'_> {
-        fn display(&self) -> &str {
-            self.0
-        }
-    }
     let path = Origin(origin);
     let g = seigyo::expr::parse(&f.plant.expr)
         .map_err(|x| (2, format!("{}: [plant] expr: {x}", path.display())))?;

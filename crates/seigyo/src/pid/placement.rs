@@ -151,14 +151,25 @@ pub fn pole_placement(
     wp: f64,
     pade_order: usize,
 ) -> Result<PolePlacement> {
+    let (ng, dg) = pade_model(g, pade_order)?;
+    place_pattern(&ng, &dg, placement, wp, pade_order)
+}
+
+/// The placement `placement` at `wp` (rad/s) on the Padé model `Ng/Dg` (made once by a sweep).
+fn place_pattern(
+    ng: &Poly,
+    dg: &Poly,
+    placement: Placement,
+    wp: f64,
+    pade_order: usize,
+) -> Result<PolePlacement> {
     if !(wp > 0.0 && wp.is_finite()) {
         return Err(Error::InvalidInput(format!(
             "the pole frequency must be positive, got {wp}"
         )));
     }
-    let (ng, dg) = pade_model(g, pade_order)?;
     let target = placement.polynomial(2 * dg.degree(), wp)?;
-    place(&ng, &dg, &target, pade_order)
+    place(ng, dg, &target, pade_order)
 }
 
 /// The plant's Padé model `Ng/Dg` for pole placement.
@@ -413,14 +424,7 @@ fn sweep(
     // the Padé model is the same at every frequency: made once
     let (ng, dg) = pade_model(g, pade_order)?;
     let design = |hz: f64| -> Result<[f64; 5]> {
-        let wp = two_pi * hz;
-        if !(wp > 0.0 && wp.is_finite()) {
-            return Err(Error::InvalidInput(format!(
-                "the pole frequency must be positive, got {wp}"
-            )));
-        }
-        let target = placement.polynomial(2 * dg.degree(), wp)?;
-        let d = place(&ng, &dg, &target, pade_order)?;
+        let d = place_pattern(&ng, &dg, placement, two_pi * hz, pade_order)?;
         match (d.kp, d.ki, d.kd, d.tau_d) {
             (Some(kp), Some(ki), Some(kd), Some(td)) => Ok([kp, ki, kd, td, d.den[1]]),
             _ => Err(Error::Unsupported(
