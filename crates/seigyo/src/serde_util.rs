@@ -60,3 +60,25 @@ pub fn complex_pairs<S: Serializer>(v: &[C64], s: S) -> Result<S::Ok, S::Error> 
 pub fn display<T: std::fmt::Display, S: Serializer>(x: &T, s: S) -> Result<S::Ok, S::Error> {
     s.collect_str(x)
 }
+
+/// Implements `Serialize` for a warning or note enum as its `Display` text, so that a result's
+/// `warnings: Vec<SomeWarning>` serialises to the same list of sentences that users and scripts read
+/// (`["...", "..."]`), while code matches on the variants.
+///
+/// Convention for warnings and notes in the core: each analysis that can warn has its own enum
+/// (`MarginWarning`, `C2dWarning`, ...) beside its result type, one variant per situation with the
+/// numbers it reports as fields, `#[derive(Clone, Debug, PartialEq)]`, a `Display` that writes the
+/// sentence, and `serialize_as_text!(ThatEnum);`.
+macro_rules! serialize_as_text {
+    ($($T:ty),+ $(,)?) => {
+        $(impl ::serde::Serialize for $T {
+            fn serialize<S: ::serde::Serializer>(
+                &self,
+                s: S,
+            ) -> ::core::result::Result<S::Ok, S::Error> {
+                s.collect_str(self)
+            }
+        })+
+    };
+}
+pub(crate) use serialize_as_text;
