@@ -394,6 +394,26 @@ pub enum Cmd {
         #[arg(short = 'o', long = "out")]
         out: std::path::PathBuf,
     },
+    /// Any design method of the core by its name, with the parameters of a design file's `[[design]]`
+    /// table as KEY=VALUE (docs/design-files.md): the controller, its loop and the analysis (delays exact),
+    /// as one entry of a design file's results.json.
+    Method {
+        /// The method.
+        #[arg(value_parser = crate::args::values::core_names::<seigyo::design::MethodKind>())]
+        method: seigyo::design::MethodKind,
+        /// The plant.
+        #[arg(long, allow_hyphen_values = true)]
+        plant: String,
+        /// The method's parameters KEY=VALUE, e.g. `wc_rad_s=2 pm_deg=50`; a value is read as JSON
+        /// (numbers, `[1, 2]`, `true`) or else as text (`form=pid`).
+        params: Vec<String>,
+        /// Settling band of the step metrics.
+        #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+        settling_band: f64,
+        /// Rise-time thresholds LO,HI (fractions of the final value).
+        #[arg(long, default_value = "0.1,0.9")]
+        rise: String,
+    },
     /// Kitamori's denominator series: the Maclaurin coefficients a0, a1, ... of 1/G(s), delay included.
     Series {
         /// A model expression.

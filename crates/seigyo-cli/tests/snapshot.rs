@@ -253,6 +253,8 @@ snapshots! {
     plot_cdm: ["plot", "cdm", "0.25 1.25 3.125 3.125", "-o", "$TMP/cdm.svg"];
     plot_bad_kind: ["plot", "magic", "1/(s+1)", "-o", "$TMP/x.svg"];
     design: ["design", "$TMP/pi.toml", "-o", "$TMP/design"];
+    method_lead_lag: ["method", "lead-lag", "--plant", "exp(-0.1*s)/(s*(s+1))", "wc_rad_s=1", "pm_deg=45", "integral=true"];
+    method_bad_key: ["method", "smith", "--plant", "exp(-s)/(s+1)", "imc_lambda=0.5", "lambda=2"];
     series: ["series", "exp(-0.5*s)/(s+1)^2", "--terms", "5"];
     roots: ["roots", "feedback(2*exp(-0.5*s)/(s+1))", "--count", "5"];
     roots_bad: ["roots", "feedback(1/(s+1)", "--count", "3"];

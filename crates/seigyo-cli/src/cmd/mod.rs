@@ -7,6 +7,7 @@ mod cdm;
 mod design;
 mod discrete;
 mod export;
+mod method;
 mod model;
 mod pid;
 mod plot;
@@ -201,6 +202,13 @@ pub fn run(cmd: Cmd) -> Out {
         ),
         Cmd::Studio { .. } => Err(usage("studio runs from main".into())),
         Cmd::Design { file, out } => design::run(&file, &out),
+        Cmd::Method {
+            method,
+            plant,
+            params,
+            settling_band,
+            rise,
+        } => method::run(method, &plant, &params, settling_band, &rise),
         Cmd::Tune { rule } => tune::tune_cmd(rule),
         Cmd::Export {
             expr,
