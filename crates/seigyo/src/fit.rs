@@ -376,7 +376,7 @@ fn integrator_gain(g: &Tf) -> Result<f64> {
 /// The plant's step response on `n` points over a horizon long enough to settle (stable plants) or to show
 /// the ramp (an integrator).
 fn plant_step(g: &Tf, n: usize) -> Result<(Vec<f64>, Vec<f64>, f64)> {
-    let a = crate::time::step_analysis(g, None, n, &crate::time::StepOptions::default())?;
+    let a = crate::time::StepRequest::new(g).points(n).run()?;
     let h = a.response.horizon_s;
     Ok((a.response.t, a.response.y, h))
 }

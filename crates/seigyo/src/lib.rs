@@ -37,7 +37,7 @@
 //! let pid = zn_ultimate(&g, Form::Pid)?.pid;
 //! let l = &pid.tf()? * &g;
 //! let m = margins(&l)?;
-//! let y = step_analysis(&l.feedback_unity()?, None, 400, &StepOptions::default())?;
+//! let y = StepRequest::new(&l.feedback_unity()?).points(400).run()?;
 //!
 //! // Independent truths. The ultimate point: phase -180 deg where x + atan x = pi, x = 0.1 w = 2.028758,
 //! // so Ku = sqrt(1 + x^2) = 2.261826 and ZN's PID has Kp = 0.6 Ku.

@@ -1,7 +1,7 @@
 //! The names most programs need, in one import: `use seigyo::prelude::*;`.
 //!
 //! Models ([`Tf`] with exact delays, [`Poly`], [`QuasiPoly`]), analysis ([`margins`], [`stable_gains`],
-//! [`step_analysis`], [`characteristic_roots`], [`routh`], [`pade`]), design (the PID rules, Kitamori's
+//! [`StepRequest`], [`characteristic_roots`], [`routh`], [`pade`]), design (the PID rules, Kitamori's
 //! matching, pole placement, the [`cdm`] module, the Smith predictor) and sampling ([`c2d`], [`d2c`]).
 //! The operator traits of `Tf` need no import. Enums whose names are generic keep a prefix here:
 //! [`Discretization`] is [`crate::discrete::Method`].
@@ -75,5 +75,5 @@ pub use crate::smith::{self, SmithPredictor};
 pub use crate::stability::{CharacteristicRoots, characteristic_roots};
 pub use crate::tf::Tf;
 pub use crate::time::{
-    Input, Response, StepAnalysis, StepInfo, StepOptions, simulate, step, step_analysis,
+    Input, Response, StepAnalysis, StepInfo, StepOptions, StepRequest, simulate, step,
 };

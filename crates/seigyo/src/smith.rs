@@ -660,19 +660,16 @@ pub fn analyze(
     };
     let margins = crate::freq::margins(&lp.open_loop)?;
     let (step, disturbance_step, control) = if verdict.stable {
-        let step = crate::time::step_analysis_with_roots(
-            &lp.reference,
-            None,
-            points,
-            opts,
-            &verdict.roots,
-        )?;
-        let disturbance_step = crate::time::step_analysis(
-            &lp.disturbance,
-            Some(step.response.horizon_s),
-            points,
-            &opts.for_disturbance(),
-        )?;
+        let step = crate::time::StepRequest::new(&lp.reference)
+            .points(points)
+            .options(*opts)
+            .roots(&verdict.roots)
+            .run()?;
+        let disturbance_step = crate::time::StepRequest::new(&lp.disturbance)
+            .horizon(step.response.horizon_s)
+            .points(points)
+            .options(opts.for_disturbance())
+            .run()?;
         let control = if lp.control.is_proper() {
             Some(
                 crate::time::simulate(

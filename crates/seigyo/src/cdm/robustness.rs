@@ -40,12 +40,9 @@ pub fn loop_report(
     )?;
     let lp = crate::design::Loop::two_dof(&g, ba, bc, ac)?;
     let margins = crate::freq::margins(&lp.open_loop)?;
-    let step = crate::time::step_analysis(
-        &lp.reference,
-        None,
-        points,
-        &crate::time::StepOptions::default(),
-    )?;
+    let step = crate::time::StepRequest::new(&lp.reference)
+        .points(points)
+        .run()?;
     Ok(LoopReport { margins, step })
 }
 

@@ -145,7 +145,11 @@ impl Loop {
             // an unstable loop has no settled step to report (a hidden mode does not show in the response)
             (None, Some(StepProblem::NotStable))
         } else {
-            match crate::time::step_analysis(&self.reference, None, 1000, &opts.step) {
+            match crate::time::StepRequest::new(&self.reference)
+                .points(1000)
+                .options(opts.step)
+                .run()
+            {
                 Ok(a) => (Some(a.info), None),
                 Err(e) => (None, Some(StepProblem::Failed(e))),
             }

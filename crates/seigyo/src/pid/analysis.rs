@@ -9,7 +9,7 @@ use crate::error::Result;
 use crate::freq::Margins;
 use crate::stability::CharacteristicRoots;
 use crate::tf::Tf;
-use crate::time::{StepAnalysis, StepOptions, step_analysis_many};
+use crate::time::{StepAnalysis, StepOptions, StepRequest};
 
 /// A PID loop analysed with the exact delay.
 #[derive(Clone, Debug, Serialize)]
@@ -32,7 +32,7 @@ pub struct PidAnalysis {
 
 /// Analyses `pid` with structure `s` around `g` (delays exact): the closed-loop characteristic roots are
 /// computed once; the reference and disturbance steps and the control signal come from one joint simulation
-/// on the reference step's horizon ([`crate::time::step_analysis_many`]).
+/// on the reference step's horizon ([`StepRequest::also`]).
 pub fn analyze(
     g: &Tf,
     pid: &Pid,
@@ -56,14 +56,18 @@ pub fn analyze_loops(
     // One joint simulation of the output, the disturbance response and the control signal: the three share
     // the characteristic equation (`loops` builds them over one denominator).
     let proper_u = lp.control.is_proper();
-    let mut gs = vec![&lp.reference, &lp.disturbance];
-    if proper_u {
-        gs.push(&lp.control);
-    }
     // the disturbance step's error integrals are of e = -y (the output should stay at 0); the control signal's
     // integrals are not reported
-    let per = [*opts, opts.for_disturbance()];
-    let mut v = step_analysis_many(&gs, None, points, &per, &roots)?;
+    let mut req = StepRequest::new(&lp.reference)
+        .points(points)
+        .options(*opts)
+        .roots(&roots)
+        .coarse()
+        .also(&lp.disturbance, opts.for_disturbance());
+    if proper_u {
+        req = req.also(&lp.control, opts.for_disturbance());
+    }
+    let mut v = req.run_all()?;
     let control = if proper_u {
         v.pop().map(|a| a.response.y)
     } else {

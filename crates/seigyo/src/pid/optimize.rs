@@ -558,7 +558,10 @@ fn optimize_positive(p: &Problem<'_>) -> Result<Tuning> {
         Some(h) => h,
         None => {
             let lp = loops(nominal, &start, p.structure)?;
-            let a = crate::time::step_analysis(&lp.reference, None, 200, &p.step)?;
+            let a = crate::time::StepRequest::new(&lp.reference)
+                .points(200)
+                .options(p.step)
+                .run()?;
             let mut h = a.response.horizon_s;
             if let Some(ts) = p.spec.settling_time {
                 h = h.max(1.5 * ts);

@@ -1,8 +1,12 @@
 use super::*;
+use crate::time::*;
 use crate::expr::parse;
 
 fn info(e: &str, t: Option<f64>) -> StepInfo {
-    step_analysis(&parse(e).unwrap(), t, 2001, &StepOptions::default())
+    StepRequest::new(&parse(e).unwrap())
+        .horizon(t)
+        .points(2001)
+        .run()
         .unwrap()
         .info
 }
@@ -58,12 +62,9 @@ fn coarse_step_metrics_agree() {
         let cl = l.feedback_unity().unwrap();
         let roots = crate::stability::characteristic_roots(cl.den(), 3).unwrap();
         let o = StepOptions::default();
-        let a = step_analysis_with_roots(&cl, None, 1000, &o, &roots)
-            .unwrap()
-            .info;
-        let b = step_analysis_coarse(&cl, None, 1000, &o, &roots)
-            .unwrap()
-            .info;
+        let req = StepRequest::new(&cl).points(1000).options(o).roots(&roots);
+        let a = req.clone().run().unwrap().info;
+        let b = req.coarse().run().unwrap().info;
         // The integrals are quadratures over the 1000 output samples: across the jumps of a neutral loop
         // (ideal derivative) they are good to ~1e-4 whatever the internal step (IAE 0.1494240 at h/500,
         // 0.1494302 at h/250, 0.1494280 at h/8000 for the first loop), hence their looser bound.
@@ -159,12 +160,8 @@ fn returning_response_reports_its_peak_deviation() {
 fn metrics_do_not_depend_on_the_output_grid() {
     let g = parse("2*exp(-0.1*s)/(0.1*s+1)").unwrap();
     let cl = g.feedback_unity().unwrap();
-    let a = step_analysis(&cl, Some(10.0), 60, &StepOptions::default())
-        .unwrap()
-        .info;
-    let b = step_analysis(&cl, Some(10.0), 6000, &StepOptions::default())
-        .unwrap()
-        .info;
+    let a = StepRequest::new(&cl).horizon(10.0).points(60).run().unwrap().info;
+    let b = StepRequest::new(&cl).horizon(10.0).points(6000).run().unwrap().info;
     for (x, y) in [
         (a.rise_time, b.rise_time),
         (a.settling_time, b.settling_time),
