@@ -1,4 +1,5 @@
 use super::*;
+use crate::discrete::*;
 
 /// Discrete P loop `K/(z - 1)` (a sampled integrator): closed-loop pole `1 - K`, stable for `0 < K < 2`;
 /// phase crossover at the Nyquist frequency where `L = -K/2`, so `GM = 2/K`.

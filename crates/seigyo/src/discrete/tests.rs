@@ -1,4 +1,5 @@
 use super::*;
+use crate::discrete::*;
 use crate::expr::parse;
 
 /// Seed 001 §3.3: backward difference (eq. 41) and Tustin (eq. 46) of the PID `Kp + Ki/s + Kd s`,
