@@ -894,7 +894,12 @@ fn figure(
                 ctx.step.for_disturbance()
             };
             for (_, cl) in &cls {
-                let a = seigyo::time::step_analysis(cl, p.horizon, 200, &step_opts).ok();
+                let a = seigyo::time::StepRequest::new(cl)
+                    .horizon(p.horizon)
+                    .points(200)
+                    .options(step_opts)
+                    .run()
+                    .ok();
                 if let Some(a) = &a {
                     horizon = horizon.max(a.response.horizon_s);
                 }
@@ -1224,7 +1229,10 @@ fn figure(
             }
             let horizon = match p.horizon {
                 Some(h) => h,
-                None => seigyo::time::step_analysis(&d.reference, None, 200, &ctx.step)
+                None => seigyo::time::StepRequest::new(&d.reference)
+                    .points(200)
+                    .options(ctx.step)
+                    .run()
                     .map(|a| a.response.horizon_s)
                     .unwrap_or(10.0),
             };

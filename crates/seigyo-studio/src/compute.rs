@@ -612,7 +612,11 @@ fn figures(
     };
     // steps: reference above, input disturbance below, on one horizon; an unstable loop is shown until
     // it has grown e^5-fold past its longest delay
-    let a = match seigyo::time::step_analysis(&d.reference, None, 400, step) {
+    let a = match seigyo::time::StepRequest::new(&d.reference)
+        .points(400)
+        .options(*step)
+        .run()
+    {
         Ok(a) => a,
         Err(_) => {
             let sigma = d.json["spectral_abscissa"]
@@ -626,7 +630,11 @@ fn figures(
                 seigyo_report::text::fmt(sigma),
                 seigyo_report::text::fmt(h)
             ));
-            seigyo::time::step_analysis(&d.reference, Some(h), 400, step)?
+            seigyo::time::StepRequest::new(&d.reference)
+                .horizon(h)
+                .points(400)
+                .options(*step)
+                .run()?
         }
     };
     let h = a.response.horizon_s;

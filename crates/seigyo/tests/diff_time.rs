@@ -13,7 +13,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use seigyo::expr::parse;
-use seigyo::time::{StepOptions, step_analysis};
+use seigyo::time::{StepOptions, StepRequest};
 
 /// Small deterministic RNG (xorshift64*).
 struct Rng(u64);
@@ -275,7 +275,7 @@ fn random_loop(rng: &mut Rng) -> (Vec<f64>, Vec<f64>, f64) {
     (num, den, tau)
 }
 
-/// Item 7: the simulated step response (default settings of `step_analysis`: automatic horizon, its
+/// Item 7: the simulated step response (default settings of `StepRequest`: automatic horizon, its
 /// internal step) against the series reference on random retarded and neutral loops, every sample within
 /// `1e-9` of the response's peak.
 #[test]
@@ -293,7 +293,7 @@ fn simulation_matches_method_of_steps_reference() {
             poly_str(&den)
         );
         let cl = parse(&expr).unwrap();
-        let a = match step_analysis(&cl, None, 1000, &StepOptions::default()) {
+        let a = match StepRequest::new(&cl).points(1000).run() {
             Ok(a) => a,
             Err(e) => panic!("case {case} {expr}: {e}"),
         };
@@ -367,7 +367,10 @@ fn first_order_with_delay_closed_forms() {
             settling_band: band,
             ..StepOptions::default()
         };
-        let i = step_analysis(&parse(&expr).unwrap(), None, 1000, &opt)
+        let i = StepRequest::new(&parse(&expr).unwrap())
+            .points(1000)
+            .options(opt)
+            .run()
             .unwrap()
             .info;
         rel_close("rise", &expr, i.rise_time, tau * 9f64.ln(), 1e-7);
@@ -417,7 +420,9 @@ fn second_order_with_delay_closed_forms() {
             2.0 * zeta * wn,
             wn * wn
         );
-        let i = step_analysis(&parse(&expr).unwrap(), None, 1000, &StepOptions::default())
+        let i = StepRequest::new(&parse(&expr).unwrap())
+            .points(1000)
+            .run()
             .unwrap()
             .info;
         let wd = wn * (1.0 - zeta * zeta).sqrt();
@@ -460,7 +465,11 @@ fn metrics_invariant_under_horizon_and_points() {
             reference: yss,
             ..StepOptions::default()
         };
-        let base = step_analysis(&cl, None, 1000, &opt).unwrap();
+        let base = StepRequest::new(&cl)
+            .points(1000)
+            .options(opt)
+            .run()
+            .unwrap();
         if !base.info.stable || base.info.settling_time.is_none() {
             continue;
         }
@@ -469,7 +478,13 @@ fn metrics_invariant_under_horizon_and_points() {
         // The automatic horizon leaves e^{-7} ~ 1e-3 of the slowest mode: a later overshoot of that size is
         // real and beyond it, so the peak and the overshoot of the base horizon are compared to 1e-3 of the
         // move, and the integrals to 5e-3; from 2H on, the crossing times and integrals to 1e-6.
-        let long = step_analysis(&cl, Some(2.0 * h), 1000, &opt).unwrap().info;
+        let long = StepRequest::new(&cl)
+            .horizon(2.0 * h)
+            .points(1000)
+            .options(opt)
+            .run()
+            .unwrap()
+            .info;
         for (t_final, points, loose) in [
             (h, 1000, true),
             (10.0 * h, 1000, false),
@@ -478,7 +493,11 @@ fn metrics_invariant_under_horizon_and_points() {
             let o = if loose {
                 base.info.clone()
             } else {
-                step_analysis(&cl, Some(t_final), points, &opt)
+                StepRequest::new(&cl)
+                    .horizon(t_final)
+                    .points(points)
+                    .options(opt)
+                    .run()
                     .unwrap()
                     .info
             };
@@ -524,13 +543,13 @@ fn metrics_invariant_under_horizon_and_points() {
 }
 
 /// Item 7 regression: the README's loop `feedback(2 e^{-0.1 s}/(0.1 s + 1))` at the default settings of
-/// `step_analysis` (automatic horizon, 1000 points) was off by up to 4.6e-6 whatever `--points`; against
+/// `StepRequest` (automatic horizon, 1000 points) was off by up to 4.6e-6 whatever `--points`; against
 /// the delay-operator series every sample and the dense output are within 1e-9 of the peak, and the
 /// reported `error_estimate` is below 1e-8 and above the true error.
 #[test]
 fn readme_loop_within_1e9_of_the_peak() {
     let cl = parse("feedback(2*exp(-0.1*s)/(0.1*s+1))").unwrap();
-    let a = step_analysis(&cl, None, 1000, &StepOptions::default()).unwrap();
+    let a = StepRequest::new(&cl).points(1000).run().unwrap();
     let g = realize(&[20.0], &[1.0, 10.0]);
     let horizon = a.response.horizon_s;
     let m = 50;

@@ -184,10 +184,13 @@ fn improper_models_are_refused() {
 // Step metrics (issue 13, items 6 and 14): closed forms, whatever the horizon.
 // ---------------------------------------------------------------------------------------------------------
 
-use seigyo::time::{LoopInput, StepInfo, StepOptions, loop_step, step_analysis};
+use seigyo::time::{LoopInput, StepInfo, StepOptions, StepRequest, loop_step};
 
 fn info(e: &str, t_final: Option<f64>) -> StepInfo {
-    step_analysis(&parse(e).unwrap(), t_final, 1000, &StepOptions::default())
+    StepRequest::new(&parse(e).unwrap())
+        .horizon(t_final)
+        .points(1000)
+        .run()
         .unwrap()
         .info
 }

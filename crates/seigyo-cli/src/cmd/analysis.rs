@@ -169,7 +169,7 @@ pub(super) fn step_cmd(
     controller: Option<&str>,
     disturbance: bool,
 ) -> Out {
-    use seigyo::time::{LoopInput, StepOptions, loop_step, step_analysis};
+    use seigyo::time::{LoopInput, StepOptions, StepRequest, loop_step};
     check_points(points)?;
     check_t_final(t_final)?;
     let rise = parse_rise(rise)?;
@@ -198,7 +198,14 @@ pub(super) fn step_cmd(
             let r = loop_step(&g, &c, which, t_final, points, &opts)?;
             (r.output, Some(r.u))
         }
-        None => (step_analysis(&g, t_final, points, &opts)?, None),
+        None => (
+            StepRequest::new(&g)
+                .horizon(t_final)
+                .points(points)
+                .options(opts)
+                .run()?,
+            None,
+        ),
     };
     let mut v = serde_json::to_value(&a.info).map_err(internal)?;
     v["t"] = json!(a.response.t);

@@ -82,7 +82,11 @@ pub(super) fn plot_cmd(
                 rise: (0.1, 0.9),
                 ..Default::default()
             };
-            let a = seigyo::time::step_analysis(&g, t_final, 1000, &opts)?;
+            let a = seigyo::time::StepRequest::new(&g)
+                .horizon(t_final)
+                .points(1000)
+                .options(opts)
+                .run()?;
             let mut markers = Vec::new();
             if let (Some(p), Some(tp)) = (a.info.peak, a.info.peak_time) {
                 markers.push(Marker {

@@ -26,7 +26,11 @@ fn inv(m: &Mat<f64>) -> Result<Mat<f64>> {
 
 /// The blocks of `expm([[A T, B T, 0], [0, 0, I], [0, 0, 0]])`: `Phi = e^{AT}`, `G0 = int_0^T e^{As} ds B`,
 /// `G1 = (1/T) int_0^T e^{A(T-s)} B s ds` (scipy's `ms13`).
-pub(super) fn hold_blocks(a: &Mat<f64>, b: &Mat<f64>, t: f64) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
+pub(super) fn hold_blocks(
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    t: f64,
+) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>)> {
     let (n, m) = (a.nrows(), b.ncols());
     let dim = n + 2 * m;
     let mut em = Mat::<f64>::zeros(dim, dim);

@@ -191,3 +191,42 @@ fn zoh_fractional_delay_matches_the_exact_simulation() {
         );
     }
 }
+
+/// Matched pole–zero of the integrator `1/s` (a pole at `s = 0`, so no DC gain to match) matches the gain
+/// at `w = 0.1 pi/T`, which for `T = 0.1` s is `pi` rad/s: one typed warning with that frequency, serialised
+/// as the sentence the JSON output has always carried (six decimals: 3.141593). Impulse invariance of the
+/// biproper `(s + 2)/(s + 1)` (`D = 1`) warns that `D` is kept as the impulse's weight.
+#[test]
+fn c2d_warnings_are_typed_and_serialise_as_their_sentences() {
+    let r = c2d(
+        &parse("1/s").unwrap(),
+        0.1,
+        Method::Matched,
+        FractionalDelay::Thiran,
+    )
+    .unwrap();
+    match r.warnings.as_slice() {
+        [C2dWarning::GainMatchedAt { w_rad_s }] => {
+            assert!((w_rad_s - core::f64::consts::PI).abs() < 1e-12, "{w_rad_s}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        serde_json::to_value(&r).unwrap()["warnings"],
+        serde_json::json!([
+            "a pole or zero at s = 0: the gain is matched at 3.141593 rad/s instead of DC"
+        ])
+    );
+    let r = c2d(
+        &parse("(s+2)/(s+1)").unwrap(),
+        0.1,
+        Method::Impulse,
+        FractionalDelay::Thiran,
+    )
+    .unwrap();
+    assert_eq!(r.warnings, vec![C2dWarning::ImpulseFeedthrough]);
+    assert_eq!(
+        r.warnings[0].to_string(),
+        "impulse invariance of a direct feedthrough D: D is kept as the impulse's weight at k = 0"
+    );
+}

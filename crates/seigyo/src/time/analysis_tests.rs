@@ -35,11 +35,19 @@ fn step_request_settings_against_closed_forms() {
         core::f64::consts::PI / wd + 0.2,
         100.0 * (-0.4 * core::f64::consts::PI / wd).exp(),
     );
-    let a = StepRequest::new(&g).horizon(20.0).points(201).run().unwrap();
+    let a = StepRequest::new(&g)
+        .horizon(20.0)
+        .points(201)
+        .run()
+        .unwrap();
     assert_eq!((a.response.t.len(), a.horizon_auto), (201, false));
     assert_eq!(a.response.t[200], 20.0);
     for (t, y) in a.response.t.iter().zip(&a.response.y) {
-        assert!((y - exact(*t).0).abs() < 1e-8, "t = {t}: {y} vs {}", exact(*t).0);
+        assert!(
+            (y - exact(*t).0).abs() < 1e-8,
+            "t = {t}: {y} vs {}",
+            exact(*t).0
+        );
     }
     let roots = crate::stability::characteristic_roots(g.den(), 3).unwrap();
     for coarse in [false, true] {
@@ -50,8 +58,16 @@ fn step_request_settings_against_closed_forms() {
         let b = r.run().unwrap();
         assert!(b.horizon_auto && b.response.t.len() == 100);
         let i = &b.info;
-        assert!((i.peak_time.unwrap() - tp).abs() < 1e-6, "{:?} vs {tp}", i.peak_time);
-        assert!((i.overshoot_pct.unwrap() - os).abs() < 1e-6, "{:?} vs {os}", i.overshoot_pct);
+        assert!(
+            (i.peak_time.unwrap() - tp).abs() < 1e-6,
+            "{:?} vs {tp}",
+            i.peak_time
+        );
+        assert!(
+            (i.overshoot_pct.unwrap() - os).abs() < 1e-6,
+            "{:?} vs {os}",
+            i.overshoot_pct
+        );
         assert_eq!(i.steady_state, Some(1.0));
     }
     let v = StepRequest::new(&g)

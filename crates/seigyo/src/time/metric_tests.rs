@@ -1,6 +1,6 @@
 use super::*;
-use crate::time::*;
 use crate::expr::parse;
+use crate::time::*;
 
 fn info(e: &str, t: Option<f64>) -> StepInfo {
     StepRequest::new(&parse(e).unwrap())
@@ -160,8 +160,18 @@ fn returning_response_reports_its_peak_deviation() {
 fn metrics_do_not_depend_on_the_output_grid() {
     let g = parse("2*exp(-0.1*s)/(0.1*s+1)").unwrap();
     let cl = g.feedback_unity().unwrap();
-    let a = StepRequest::new(&cl).horizon(10.0).points(60).run().unwrap().info;
-    let b = StepRequest::new(&cl).horizon(10.0).points(6000).run().unwrap().info;
+    let a = StepRequest::new(&cl)
+        .horizon(10.0)
+        .points(60)
+        .run()
+        .unwrap()
+        .info;
+    let b = StepRequest::new(&cl)
+        .horizon(10.0)
+        .points(6000)
+        .run()
+        .unwrap()
+        .info;
     for (x, y) in [
         (a.rise_time, b.rise_time),
         (a.settling_time, b.settling_time),
@@ -173,4 +183,38 @@ fn metrics_do_not_depend_on_the_output_grid() {
             "{x:?} vs {y:?}"
         );
     }
+}
+
+/// The notes are typed and serialise as the sentences the JSON output has always carried (the CLI's
+/// snapshots hold the same text): an unstable model (`1/(s - 1)`, root `s = 1`) gets only `Unstable`; the
+/// step of `1/(s + 1)` is `1 - e^{-t}`, which at the horizon `t = 1` is 0.632, outside the 2 % band and
+/// below the 90 % rise threshold, so both the rise and the settling notes are given, the band as 2.000 %.
+#[test]
+fn step_notes_are_typed_and_serialise_as_their_sentences() {
+    let un = StepRequest::new(&parse("1/(s-1)").unwrap())
+        .horizon(2.0)
+        .points(50)
+        .run()
+        .unwrap()
+        .info;
+    assert_eq!(un.notes, vec![StepNote::Unstable]);
+    assert_eq!(
+        serde_json::to_value(&un).unwrap()["notes"],
+        serde_json::json!(["the model is unstable: the response does not settle; no step metrics"])
+    );
+    let short = info("1/(s+1)", Some(1.0));
+    assert_eq!(
+        short.notes,
+        vec![
+            StepNote::RiseNotReached,
+            StepNote::NotSettled { band: 0.02 }
+        ]
+    );
+    assert_eq!(
+        serde_json::to_value(&short).unwrap()["notes"],
+        serde_json::json!([
+            "the response does not reach the rise thresholds within the horizon",
+            "the response does not settle into the 2.000 % band within the horizon"
+        ])
+    );
 }

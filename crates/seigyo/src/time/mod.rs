@@ -31,5 +31,6 @@ pub use integrator::{MAX_BREAKPOINTS, MAX_STEPS};
 pub use loops::{LoopInput, LoopStep, loop_step};
 pub use metrics::{StepInfo, StepNote, StepOptions, step_info};
 pub use simulate::{
-    Input, Response, TARGET_REL_ERROR, impulse, simulate, simulate_many, simulate_refined, step, time_grid,
+    Input, Response, TARGET_REL_ERROR, impulse, simulate, simulate_many, simulate_refined, step,
+    time_grid,
 };
