@@ -1,8 +1,12 @@
 use super::*;
 use crate::expr::parse;
+use crate::time::*;
 
 fn info(e: &str, t: Option<f64>) -> StepInfo {
-    step_analysis(&parse(e).unwrap(), t, 2001, &StepOptions::default())
+    StepRequest::new(&parse(e).unwrap())
+        .horizon(t)
+        .points(2001)
+        .run()
         .unwrap()
         .info
 }
@@ -58,12 +62,9 @@ fn coarse_step_metrics_agree() {
         let cl = l.feedback_unity().unwrap();
         let roots = crate::stability::characteristic_roots(cl.den(), 3).unwrap();
         let o = StepOptions::default();
-        let a = step_analysis_with_roots(&cl, None, 1000, &o, &roots)
-            .unwrap()
-            .info;
-        let b = step_analysis_coarse(&cl, None, 1000, &o, &roots)
-            .unwrap()
-            .info;
+        let req = StepRequest::new(&cl).points(1000).options(o).roots(&roots);
+        let a = req.clone().run().unwrap().info;
+        let b = req.coarse().run().unwrap().info;
         // The integrals are quadratures over the 1000 output samples: across the jumps of a neutral loop
         // (ideal derivative) they are good to ~1e-4 whatever the internal step (IAE 0.1494240 at h/500,
         // 0.1494302 at h/250, 0.1494280 at h/8000 for the first loop), hence their looser bound.
@@ -159,10 +160,16 @@ fn returning_response_reports_its_peak_deviation() {
 fn metrics_do_not_depend_on_the_output_grid() {
     let g = parse("2*exp(-0.1*s)/(0.1*s+1)").unwrap();
     let cl = g.feedback_unity().unwrap();
-    let a = step_analysis(&cl, Some(10.0), 60, &StepOptions::default())
+    let a = StepRequest::new(&cl)
+        .horizon(10.0)
+        .points(60)
+        .run()
         .unwrap()
         .info;
-    let b = step_analysis(&cl, Some(10.0), 6000, &StepOptions::default())
+    let b = StepRequest::new(&cl)
+        .horizon(10.0)
+        .points(6000)
+        .run()
         .unwrap()
         .info;
     for (x, y) in [
@@ -176,4 +183,38 @@ fn metrics_do_not_depend_on_the_output_grid() {
             "{x:?} vs {y:?}"
         );
     }
+}
+
+/// The notes are typed and serialise as the sentences the JSON output has always carried (the CLI's
+/// snapshots hold the same text): an unstable model (`1/(s - 1)`, root `s = 1`) gets only `Unstable`; the
+/// step of `1/(s + 1)` is `1 - e^{-t}`, which at the horizon `t = 1` is 0.632, outside the 2 % band and
+/// below the 90 % rise threshold, so both the rise and the settling notes are given, the band as 2.000 %.
+#[test]
+fn step_notes_are_typed_and_serialise_as_their_sentences() {
+    let un = StepRequest::new(&parse("1/(s-1)").unwrap())
+        .horizon(2.0)
+        .points(50)
+        .run()
+        .unwrap()
+        .info;
+    assert_eq!(un.notes, vec![StepNote::Unstable]);
+    assert_eq!(
+        serde_json::to_value(&un).unwrap()["notes"],
+        serde_json::json!(["the model is unstable: the response does not settle; no step metrics"])
+    );
+    let short = info("1/(s+1)", Some(1.0));
+    assert_eq!(
+        short.notes,
+        vec![
+            StepNote::RiseNotReached,
+            StepNote::NotSettled { band: 0.02 }
+        ]
+    );
+    assert_eq!(
+        serde_json::to_value(&short).unwrap()["notes"],
+        serde_json::json!([
+            "the response does not reach the rise thresholds within the horizon",
+            "the response does not settle into the 2.000 % band within the horizon"
+        ])
+    );
 }
