@@ -293,19 +293,19 @@ pub fn c2d_ss(
     match method {
         Method::Zoh => {
             let (phi, g0, _) = hold_blocks(a, b, ts)?;
-            StateSpace::new(phi, g0, c.clone(), d.clone())
+            StateSpace::from_mats(phi, g0, c.clone(), d.clone())
         }
         Method::Foh => {
             let (phi, g0, g1) = hold_blocks(a, b, ts)?;
             let bd = &g0 - &g1 + &phi * &g1;
             let dd = d + c * &g1;
-            StateSpace::new(phi, bd, c.clone(), dd)
+            StateSpace::from_mats(phi, bd, c.clone(), dd)
         }
         Method::Impulse => {
             let (phi, _, _) = hold_blocks(a, b, ts)?;
             let bd = (&phi * b) * ts;
             let dd = d + (c * b) * ts;
-            StateSpace::new(phi, bd, c.clone(), dd)
+            StateSpace::from_mats(phi, bd, c.clone(), dd)
         }
         Method::Matched => Err(Error::Unsupported(
             "matched pole-zero needs a SISO transfer function (use c2d on the transfer function)"
@@ -328,7 +328,7 @@ pub fn c2d_ss(
                 BilinearScaling::Symmetric => (&bd0 * t.sqrt(), &cd0 * t.sqrt()),
                 BilinearScaling::ScaledC => (bd0, &cd0 * t),
             };
-            StateSpace::new(ad, bd, cd, dd)
+            StateSpace::from_mats(ad, bd, cd, dd)
         }
     }
 }
@@ -362,7 +362,7 @@ pub fn d2c_ss(sys: &StateSpace, ts: f64, method: Method) -> Result<StateSpace> {
                 let dc = d - &(&(c * &bc) * ts);
                 (bc, dc)
             };
-            StateSpace::new(ac, bc, c.clone(), dc)
+            StateSpace::from_mats(ac, bc, c.clone(), dc)
         }
         Method::Zoh => {
             let big = Mat::from_fn(n + m, n + m, |i, j| {
@@ -379,7 +379,7 @@ pub fn d2c_ss(sys: &StateSpace, ts: f64, method: Method) -> Result<StateSpace> {
             let l = linalg::logm(big.as_ref())?;
             let ac = Mat::from_fn(n, n, |i, j| l[(i, j)] / ts);
             let bc = Mat::from_fn(n, m, |i, j| l[(i, n + j)] / ts);
-            StateSpace::new(ac, bc, c.clone(), d.clone())
+            StateSpace::from_mats(ac, bc, c.clone(), d.clone())
         }
         meth => {
             let (alpha, t) = meth.gbt(ts).ok_or_else(|| {
@@ -396,7 +396,7 @@ pub fn d2c_ss(sys: &StateSpace, ts: f64, method: Method) -> Result<StateSpace> {
             let bc = &(&wi * b) * (1.0 / t);
             let cc = c * &wi;
             let dc = d - &(&(&cc * b) * alpha);
-            StateSpace::new(ac, bc, cc, dc)
+            StateSpace::from_mats(ac, bc, cc, dc)
         }
     }
 }
@@ -494,7 +494,7 @@ pub fn c2d(g: &Tf, ts: f64, method: Method, fractional: FractionalDelay) -> Resu
                 }
             });
             let dd = Mat::zeros(1, 1);
-            let dss = StateSpace::new(ad, bd, cd, dd)?;
+            let dss = StateSpace::from_mats(ad, bd, cd, dd)?;
             frac_note = Some(format!(
                 "fractional delay {frac:.6} T exact (modified z-transform)"
             ));
@@ -765,7 +765,7 @@ fn d2c_zoh(h: &DiscreteTf) -> Result<Tf> {
     let l = linalg::logm(m.as_ref())?;
     let a = Mat::from_fn(n, n, |i, j| l[(i, j)] / h.ts);
     let b = Mat::from_fn(n, 1, |i, _| l[(i, n)] / h.ts);
-    let cont = StateSpace::new(a, b, ss.c_mat().clone(), ss.d_mat().clone())?;
+    let cont = StateSpace::from_mats(a, b, ss.c_mat().clone(), ss.d_mat().clone())?;
     let g = cont.to_tf(0, 0)?;
     let delay = d_extra as f64 * h.ts;
     let (gn, gd) = (

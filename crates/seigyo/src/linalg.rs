@@ -16,7 +16,10 @@
 //!   state-space conversions and discretization (measured: c2d by ZOH of a 6th-order transfer function went
 //!   from 23 µs to 13 µs).
 
-pub use faer::{Mat, MatRef};
+mod matrix;
+
+pub(crate) use faer::{Mat, MatRef};
+pub use matrix::Matrix;
 pub use num_complex::Complex64 as C64;
 
 use crate::error::{Error, Result};
@@ -68,7 +71,7 @@ pub fn hessenberg_reduce(a: &mut [f64], n: usize) {
 /// Eigenvalues of a general real square matrix: for small matrices (n <= 48) Householder reduction to
 /// Hessenberg form and the Francis QR iteration of [`hessenberg_eigenvalues`]; otherwise (or if that does
 /// not converge) faer's nonsymmetric eigensolver.
-pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<C64>> {
+pub(crate) fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<C64>> {
     let n = a.nrows();
     if a.ncols() == n && n > 0 && n <= 48 {
         let mut h = vec![0.0; n * n];
@@ -93,7 +96,7 @@ pub fn eigenvalues(a: MatRef<'_, f64>) -> Result<Vec<C64>> {
 }
 
 /// Eigenvalues by faer's nonsymmetric eigensolver.
-pub fn eigenvalues_faer(a: MatRef<'_, f64>) -> Result<Vec<C64>> {
+pub(crate) fn eigenvalues_faer(a: MatRef<'_, f64>) -> Result<Vec<C64>> {
     if a.nrows() != a.ncols() {
         return Err(Error::InvalidInput(format!(
             "eigenvalues need a square matrix, got {}x{}",
@@ -115,7 +118,7 @@ pub fn eigenvalues_faer(a: MatRef<'_, f64>) -> Result<Vec<C64>> {
 }
 
 /// Singular values of a real matrix, in nonincreasing order.
-pub fn singular_values(a: MatRef<'_, f64>) -> Result<Vec<f64>> {
+pub(crate) fn singular_values(a: MatRef<'_, f64>) -> Result<Vec<f64>> {
     if a.nrows() == 0 || a.ncols() == 0 {
         return Ok(Vec::new());
     }
@@ -124,7 +127,7 @@ pub fn singular_values(a: MatRef<'_, f64>) -> Result<Vec<f64>> {
 }
 
 /// Full SVD `A = U diag(s) V^T` of a real matrix.
-pub fn svd(a: MatRef<'_, f64>) -> Result<(Mat<f64>, Vec<f64>, Mat<f64>)> {
+pub(crate) fn svd(a: MatRef<'_, f64>) -> Result<(Mat<f64>, Vec<f64>, Mat<f64>)> {
     let s = a
         .svd()
         .map_err(|e| Error::Numerical(format!("SVD failed: {e:?}")))?;
@@ -136,7 +139,7 @@ pub fn svd(a: MatRef<'_, f64>) -> Result<(Mat<f64>, Vec<f64>, Mat<f64>)> {
 
 /// Solves the square system `A x = b` by LU with full pivoting; fails when `A` is numerically singular
 /// (reciprocal condition estimate below `rcond_min`).
-pub fn solve(a: MatRef<'_, f64>, b: &[f64], rcond_min: f64) -> Result<Vec<f64>> {
+pub(crate) fn solve(a: MatRef<'_, f64>, b: &[f64], rcond_min: f64) -> Result<Vec<f64>> {
     let n = a.nrows();
     if a.ncols() != n || b.len() != n {
         return Err(Error::InvalidInput("solve: dimension mismatch".into()));
@@ -162,7 +165,7 @@ pub fn solve(a: MatRef<'_, f64>, b: &[f64], rcond_min: f64) -> Result<Vec<f64>> 
 
 /// The minimum-norm least-squares solution of `A x = b` (any shape) by the SVD, singular values below
 /// `rcond * s_max` treated as zero; returns `x` and the numerical rank.
-pub fn lstsq(a: MatRef<'_, f64>, b: &[f64], rcond: f64) -> Result<(Vec<f64>, usize)> {
+pub(crate) fn lstsq(a: MatRef<'_, f64>, b: &[f64], rcond: f64) -> Result<(Vec<f64>, usize)> {
     let (m, n) = (a.nrows(), a.ncols());
     if b.len() != m {
         return Err(Error::InvalidInput("lstsq: dimension mismatch".into()));
@@ -189,7 +192,7 @@ pub fn lstsq(a: MatRef<'_, f64>, b: &[f64], rcond: f64) -> Result<(Vec<f64>, usi
 
 /// The inverse of a square matrix by LU with full pivoting; fails when it is numerically singular
 /// (reciprocal condition estimate below `rcond_min`).
-pub fn inverse(a: MatRef<'_, f64>, rcond_min: f64) -> Result<Mat<f64>> {
+pub(crate) fn inverse(a: MatRef<'_, f64>, rcond_min: f64) -> Result<Mat<f64>> {
     let n = a.nrows();
     if a.ncols() != n {
         return Err(Error::InvalidInput(
@@ -212,9 +215,9 @@ pub fn inverse(a: MatRef<'_, f64>, rcond_min: f64) -> Result<Mat<f64>> {
 #[derive(Clone, Debug)]
 pub struct Care {
     /// `X = X^T >= 0` with `A^T X + X A - X B R^-1 B^T X + Q = 0`.
-    pub x: Mat<f64>,
+    pub x: Matrix,
     /// The gain `K = R^-1 B^T X` (`u = -K x`).
-    pub k: Mat<f64>,
+    pub k: Matrix,
     /// `||residual||_F / (||A^T X||_F + ||X A||_F + ||X G X||_F + ||Q||_F)`.
     pub relative_residual: f64,
     /// Eigenvalues of `A - B K` (all in the open left half-plane).
@@ -244,7 +247,22 @@ fn fro(m: MatRef<'_, f64>) -> f64 {
 /// Hand-written: faer 0.24 has no Riccati (nor Schur-reordering) solver. Fails with a reason when `H` has
 /// eigenvalues on (or numerically at) the imaginary axis or the solution does not stabilize (an unstable
 /// mode that `B` does not reach or `Q` does not see).
-pub fn care(
+///
+/// ```
+/// use seigyo::linalg::{Matrix, care};
+/// // Scalar: 2 a x - b^2 x^2 / r + q = 0 with a = b = q = r = 1 gives x = 1 + sqrt(2), k = x.
+/// let one = Matrix::identity(1);
+/// let s = care(&one, &one, &one, &one)?;
+/// assert!((s.x[(0, 0)] - (1.0 + 2f64.sqrt())).abs() < 1e-14);
+/// assert!((s.closed_loop_poles[0].re + 2f64.sqrt()).abs() < 1e-14); // a - b k = -sqrt(2)
+/// # Ok::<(), seigyo::Error>(())
+/// ```
+pub fn care(a: &Matrix, b: &Matrix, q: &Matrix, r: &Matrix) -> Result<Care> {
+    care_ref(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+}
+
+/// [`care`] on faer views (the crate's numerical code).
+pub(crate) fn care_ref(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     q: MatRef<'_, f64>,
@@ -413,8 +431,8 @@ pub fn care(
         ));
     }
     Ok(Care {
-        x,
-        k,
+        x: Matrix::from_mat(x),
+        k: Matrix::from_mat(k),
         relative_residual: rel,
         closed_loop_poles: poles,
         iterations,
@@ -422,7 +440,7 @@ pub fn care(
 }
 
 /// Solves the complex square system `A x = B` (several right-hand sides) by partial-pivoting LU.
-pub fn solve_complex(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Mat<C64> {
+pub(crate) fn solve_complex(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Mat<C64> {
     use faer::linalg::solvers::Solve;
     a.partial_piv_lu().solve(b)
 }
@@ -430,7 +448,7 @@ pub fn solve_complex(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Mat<C64> {
 /// Matrix exponential `e^A` by scaling and squaring with the [7/7] Padé approximant (Higham, SIAM J. Matrix
 /// Anal. Appl. 26, 2005: for `||A/2^s||_1 <= 0.95` the [7/7] approximant is accurate to double precision).
 /// Hand-written because faer 0.24 has no matrix exponential; the arithmetic is [`expm_small`]'s.
-pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+pub(crate) fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let n = a.nrows();
     if a.ncols() != n {
         return Err(Error::InvalidInput("expm needs a square matrix".into()));
@@ -546,7 +564,7 @@ pub fn expm_small(a: &[f64], n: usize) -> Result<Vec<f64>> {
 /// `||A - I||_1 <= 0.25`, then the series `log(I + X) = X - X^2/2 + ...` to 60 terms, times `2^k` (Higham,
 /// *Functions of Matrices*, 2008, §11.5 and §6.3). Fails for a matrix with eigenvalues on the closed negative
 /// real axis (no real logarithm). Hand-written: faer 0.24 has none.
-pub fn logm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+pub(crate) fn logm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     use faer::linalg::solvers::Solve;
     let n = a.nrows();
     if a.ncols() != n {

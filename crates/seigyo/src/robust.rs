@@ -98,7 +98,7 @@ pub fn lq_servo(ap: &Poly, bp: &Poly, q: f64, r: f64, integral: bool) -> Result<
         }
     });
     let ra = Mat::<f64>::from_fn(1, 1, |_, _| r);
-    let sol = crate::linalg::care(aa.as_ref(), ba.as_ref(), qa.as_ref(), ra.as_ref())?;
+    let sol = crate::linalg::care_ref(aa.as_ref(), ba.as_ref(), qa.as_ref(), ra.as_ref())?;
     let k: Vec<f64> = (0..na).map(|j| sol.k[(0, j)]).collect();
     // K(s) = sum_j k_j s^j on z (u = -K z - ki int (y - r)); Ap z = u, so K (sI - A)^-1 B = K(s)/Ap(s).
     let kpoly = Poly::new((0..n).rev().map(|j| k[j]).collect::<Vec<_>>());

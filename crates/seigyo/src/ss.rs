@@ -3,7 +3,7 @@
 //! `y = P11 u + P12 w, z = P21 u + P22 w, w_i(t) = z_i(t - tau_i)` that time simulation uses.
 
 use crate::error::{Error, Result};
-use crate::linalg::{self, C64, Mat, MatRef};
+use crate::linalg::{self, C64, Mat, MatRef, Matrix};
 use crate::poly::Poly;
 use crate::tf::Tf;
 
@@ -11,13 +11,13 @@ use crate::tf::Tf;
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateSpace {
     /// `n × n`.
-    pub(crate) a: Mat<f64>,
+    a: Matrix,
     /// `n × m`.
-    pub(crate) b: Mat<f64>,
+    b: Matrix,
     /// `p × n`.
-    pub(crate) c: Mat<f64>,
+    c: Matrix,
     /// `p × m`.
-    pub(crate) d: Mat<f64>,
+    d: Matrix,
 }
 
 /// `diag(x, y)`: the two blocks copied into a zero matrix (faer's `submatrix_mut(..).copy_from`).
@@ -31,27 +31,34 @@ fn blockdiag(x: MatRef<'_, f64>, y: MatRef<'_, f64>) -> Mat<f64> {
     m
 }
 
-/// A matrix from rows of equal length (`what` names it in the error).
-fn mat_from_rows(rows: &[Vec<f64>], what: &str) -> Result<Mat<f64>> {
-    let n = rows.first().map_or(0, Vec::len);
-    if rows.iter().any(|r| r.len() != n) {
-        return Err(Error::InvalidInput(format!(
-            "the rows of {what} have different lengths"
-        )));
-    }
-    Ok(Mat::from_fn(rows.len(), n, |i, j| rows[i][j]))
-}
-
-/// The rows of a matrix.
-fn rows_of(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows())
-        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
-        .collect()
+/// A matrix from rows of equal length; the error names the matrix (`what`) and the row.
+fn mat_from_rows(rows: &[Vec<f64>], what: &str) -> Result<Matrix> {
+    Matrix::from_rows(rows).map_err(|e| e.context(what))
 }
 
 impl StateSpace {
     /// A model from its matrices; checks dimensions and finiteness.
-    pub fn new(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>, d: Mat<f64>) -> Result<Self> {
+    ///
+    /// ```
+    /// use seigyo::linalg::Matrix;
+    /// use seigyo::ss::StateSpace;
+    /// // The mass-spring-damper x'' + 3 x' + 2 x = u as a state-space model: G(s) = 1/(s^2 + 3 s + 2).
+    /// let ss = StateSpace::new(
+    ///     "0 1; -2 -3".parse()?,
+    ///     "0; 1".parse()?,
+    ///     "1 0".parse()?,
+    ///     Matrix::zeros(1, 1),
+    /// )?;
+    /// assert_eq!(ss.to_tf(0, 0)?.dc_gain(), Some(0.5));
+    /// assert_eq!(ss.a().to_string(), "[0 1; -2 -3]");
+    /// let g = ss.eval_jw(1.0); // 1/(2 - 1 + 3j)
+    /// assert!((g[(0, 0)] - seigyo::C64::new(1.0, 3.0).inv()).norm() < 1e-15);
+    /// // Shapes that do not fit are an input error that says which.
+    /// let e = StateSpace::new(Matrix::identity(2), Matrix::zeros(3, 1), Matrix::zeros(1, 2), Matrix::zeros(1, 1));
+    /// assert!(e.unwrap_err().is_input_error());
+    /// # Ok::<(), seigyo::Error>(())
+    /// ```
+    pub fn new(a: Matrix, b: Matrix, c: Matrix, d: Matrix) -> Result<Self> {
         let n = a.nrows();
         if a.ncols() != n
             || b.nrows() != n
@@ -72,13 +79,23 @@ impl StateSpace {
             )));
         }
         for m in [&a, &b, &c, &d] {
-            if !m.is_all_finite() {
+            if !m.is_finite() {
                 return Err(Error::InvalidInput(
                     "state-space matrices have non-finite entries".into(),
                 ));
             }
         }
         Ok(StateSpace { a, b, c, d })
+    }
+
+    /// [`StateSpace::new`] from faer matrices (the crate's numerical code).
+    pub(crate) fn from_mats(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>, d: Mat<f64>) -> Result<Self> {
+        Self::new(
+            Matrix::from_mat(a),
+            Matrix::from_mat(b),
+            Matrix::from_mat(c),
+            Matrix::from_mat(d),
+        )
     }
 
     /// A model from row-major matrices (`a[i][j]` is row `i`, column `j`); the dimensions must fit as in
@@ -106,38 +123,55 @@ impl StateSpace {
         )
     }
 
+    /// `A` (`n × n`).
+    pub fn a(&self) -> &Matrix {
+        &self.a
+    }
+    /// `B` (`n × m`).
+    pub fn b(&self) -> &Matrix {
+        &self.b
+    }
+    /// `C` (`p × n`).
+    pub fn c(&self) -> &Matrix {
+        &self.c
+    }
+    /// `D` (`p × m`).
+    pub fn d(&self) -> &Matrix {
+        &self.d
+    }
+
     /// `A` as rows.
     pub fn a_rows(&self) -> Vec<Vec<f64>> {
-        rows_of(self.a.as_ref())
+        self.a.to_rows()
     }
     /// `B` as rows.
     pub fn b_rows(&self) -> Vec<Vec<f64>> {
-        rows_of(self.b.as_ref())
+        self.b.to_rows()
     }
     /// `C` as rows.
     pub fn c_rows(&self) -> Vec<Vec<f64>> {
-        rows_of(self.c.as_ref())
+        self.c.to_rows()
     }
     /// `D` as rows.
     pub fn d_rows(&self) -> Vec<Vec<f64>> {
-        rows_of(self.d.as_ref())
+        self.d.to_rows()
     }
 
-    /// `A` for the crate's linear algebra (the field becomes private: use this inside the crate).
+    /// `A` for the crate's linear algebra (faer).
     pub(crate) fn a_mat(&self) -> &Mat<f64> {
-        &self.a
+        self.a.mat()
     }
     /// `B` for the crate's linear algebra.
     pub(crate) fn b_mat(&self) -> &Mat<f64> {
-        &self.b
+        self.b.mat()
     }
     /// `C` for the crate's linear algebra.
     pub(crate) fn c_mat(&self) -> &Mat<f64> {
-        &self.c
+        self.c.mat()
     }
     /// `D` for the crate's linear algebra.
     pub(crate) fn d_mat(&self) -> &Mat<f64> {
-        &self.d
+        self.d.mat()
     }
 
     /// Number of states.
@@ -211,7 +245,7 @@ impl StateSpace {
                     m,
                     |r, c| if r == i && c == j { e.d[(0, 0)] } else { 0.0 },
                 );
-                let blk = StateSpace::new(e.a.clone(), b, c, d)?;
+                let blk = StateSpace::from_mats(e.a.mat().clone(), b, c, d)?;
                 acc = Some(match acc {
                     None => blk,
                     Some(a) => a.parallel(&blk)?,
@@ -253,7 +287,7 @@ impl StateSpace {
             c[(0, j)] = b_c[j] - dd * a_c[j];
         }
         let d = Mat::from_fn(1, 1, |_, _| dd);
-        StateSpace::new(a, b, c, d)
+        StateSpace::from_mats(a, b, c, d)
     }
 
     /// Characteristic polynomial `det(sI - M)` from the eigenvalues.
@@ -291,12 +325,12 @@ impl StateSpace {
     }
 
     /// `G(jw)` for all channels, `p × m` complex.
-    pub fn eval_jw(&self, w: f64) -> Mat<C64> {
+    pub fn eval_jw(&self, w: f64) -> Matrix<C64> {
         let n = self.nstates();
         let (p, m) = (self.noutputs(), self.ninputs());
         let mut out = Mat::from_fn(p, m, |i, j| C64::new(self.d[(i, j)], 0.0));
         if n == 0 {
-            return out;
+            return Matrix::from_mat(out);
         }
         let sia = Mat::from_fn(n, n, |i, j| {
             C64::new(0.0, if i == j { w } else { 0.0 }) - self.a[(i, j)]
@@ -312,7 +346,7 @@ impl StateSpace {
                 out[(i, j)] += acc;
             }
         }
-        out
+        Matrix::from_mat(out)
     }
 
     /// Series connection: `self` first, then `o` (`y = G_o G_self u`).
@@ -350,7 +384,7 @@ impl StateSpace {
         let d = Mat::from_fn(o.noutputs(), self.ninputs(), |i, j| {
             (0..o.ninputs()).map(|k| o.d[(i, k)] * self.d[(k, j)]).sum()
         });
-        StateSpace::new(a, b, c, d)
+        StateSpace::from_mats(a, b, c, d)
     }
 
     /// Parallel connection `G_self + G_o`.
@@ -377,7 +411,7 @@ impl StateSpace {
         let d = Mat::from_fn(self.noutputs(), self.ninputs(), |i, j| {
             self.d[(i, j)] + o.d[(i, j)]
         });
-        StateSpace::new(a, b, c, d)
+        StateSpace::from_mats(a, b, c, d)
     }
 
     /// Negative feedback `y = G1 (r - G2 y)`; needs `I + D1 D2` invertible (a well-posed loop).
@@ -447,7 +481,7 @@ impl StateSpace {
                 -fd1c2[(i, j - n1)]
             }
         });
-        StateSpace::new(a, b, c, fd1)
+        StateSpace::from_mats(a, b, c, fd1)
     }
 
     /// The controllable part by the orthogonal staircase (Varga, 1981): repeated SVDs split off the states
@@ -500,18 +534,18 @@ impl StateSpace {
                 .max(self.a.norm_max())
                 .max(self.b.norm_max())
                 .max(self.c.norm_max());
-        let (a, b, c) = Self::controllable_part(&self.a, &self.b, &self.c, tol)?;
+        let (a, b, c) = Self::controllable_part(self.a.mat(), self.b.mat(), self.c.mat(), tol)?;
         let (at, ct, bt) = Self::controllable_part(
             &a.transpose().to_owned(),
             &c.transpose().to_owned(),
             &b.transpose().to_owned(),
             tol,
         )?;
-        StateSpace::new(
+        StateSpace::from_mats(
             at.transpose().to_owned(),
             bt.transpose().to_owned(),
             ct.transpose().to_owned(),
-            self.d.clone(),
+            self.d.mat().clone(),
         )
     }
 
@@ -703,7 +737,7 @@ impl DelaySs {
             }
         }
         Ok(DelaySs {
-            p: StateSpace::new(a, b, c, d)?,
+            p: StateSpace::from_mats(a, b, c, d)?,
             tau,
             outputs: no,
         })

@@ -122,10 +122,10 @@ fn scaled_b_matches_matlab_tustin_and_prewarp() {
     let a = [[0.0, 1.0], [-2.0, -3.0]];
     let (b, c, d) = ([0.0, 1.0], [1.0, 0.5], 0.25);
     let sys = StateSpace::new(
-        seigyo::linalg::Mat::from_fn(2, 2, |i, j| a[i][j]),
-        seigyo::linalg::Mat::from_fn(2, 1, |i, _| b[i]),
-        seigyo::linalg::Mat::from_fn(1, 2, |_, j| c[j]),
-        seigyo::linalg::Mat::from_fn(1, 1, |_, _| d),
+        seigyo::linalg::Matrix::from_fn(2, 2, |i, j| a[i][j]),
+        seigyo::linalg::Matrix::from_fn(2, 1, |i, _| b[i]),
+        seigyo::linalg::Matrix::from_fn(1, 2, |_, j| c[j]),
+        seigyo::linalg::Matrix::from_fn(1, 1, |_, _| d),
     )
     .unwrap();
     let ts = 0.1;
@@ -184,8 +184,8 @@ fn json_mat(v: &serde_json::Value) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn faer_mat(rows: &[Vec<f64>]) -> seigyo::linalg::Mat<f64> {
-    seigyo::linalg::Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
+fn faer_mat(rows: &[Vec<f64>]) -> seigyo::linalg::Matrix {
+    seigyo::linalg::Matrix::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
 }
 
 /// Compares seigyo's `c2d_ss` (Tustin and prewarp, `scaling`) with a fixture made by another tool; returns

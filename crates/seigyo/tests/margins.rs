@@ -428,12 +428,12 @@ fn ss_root(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
 /// kept) and with those two coefficients set to their exact 0 (then exactly ControlSystems.jl's list).
 #[test]
 fn controlsystems_jl_18_state_loop_keeps_both_phase_crossovers() {
-    use seigyo::linalg::Mat;
+    use seigyo::linalg::Matrix;
     use seigyo::ss::StateSpace;
-    let a = Mat::from_fn(18, 18, |i, j| CSJL_A[i][j]);
-    let b = Mat::from_fn(18, 1, |i, _| CSJL_B[i]);
-    let c = Mat::from_fn(1, 18, |_, j| CSJL_C[j]);
-    let d = Mat::from_fn(1, 1, |_, _| 0.0);
+    let a = Matrix::from_fn(18, 18, |i, j| CSJL_A[i][j]);
+    let b = Matrix::from_fn(18, 1, |i, _| CSJL_B[i]);
+    let c = Matrix::from_fn(1, 18, |_, j| CSJL_C[j]);
+    let d = Matrix::from_fn(1, 1, |_, _| 0.0);
     let sys = StateSpace::new(a, b, c, d).unwrap();
     let g = |w: f64| sys.eval_jw(w)[(0, 0)];
     let converted = sys.to_tf(0, 0).unwrap();

@@ -3,16 +3,16 @@
 //! without a stabilizing solution.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
-use seigyo::linalg::{Mat, care};
+use seigyo::linalg::{Matrix, care};
 
-fn mat(v: &serde_json::Value) -> Mat<f64> {
+fn mat(v: &serde_json::Value) -> Matrix {
     let rows = v.as_array().unwrap();
     let n = rows.len();
     let m = rows[0].as_array().unwrap().len();
-    Mat::from_fn(n, m, |i, j| rows[i][j].as_f64().unwrap())
+    Matrix::from_fn(n, m, |i, j| rows[i][j].as_f64().unwrap())
 }
 
-fn fro(m: &Mat<f64>) -> f64 {
+fn fro(m: &Matrix) -> f64 {
     let mut s = 0.0;
     for j in 0..m.ncols() {
         for i in 0..m.nrows() {
@@ -31,10 +31,10 @@ fn scalar_closed_form() {
         (5.0, 2.0, 0.0, 1.0),
     ] {
         let c = care(
-            Mat::from_fn(1, 1, |_, _| a).as_ref(),
-            Mat::from_fn(1, 1, |_, _| b).as_ref(),
-            Mat::from_fn(1, 1, |_, _| q).as_ref(),
-            Mat::from_fn(1, 1, |_, _| r).as_ref(),
+            &Matrix::from_fn(1, 1, |_, _| a),
+            &Matrix::from_fn(1, 1, |_, _| b),
+            &Matrix::from_fn(1, 1, |_, _| q),
+            &Matrix::from_fn(1, 1, |_, _| r),
         )
         .unwrap();
         let want = (a * r + (a * a * r * r + b * b * q * r).sqrt()) / (b * b);
@@ -59,7 +59,7 @@ fn matches_scipy() {
             mat(&c["r"]),
             mat(&c["x"]),
         );
-        let s = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+        let s = care(&a, &b, &q, &r).unwrap();
         let err = fro(&(&s.x - &x)) / fro(&x).max(1e-300);
         assert!(err < 1e-8, "case {k}: relative difference {err:e}");
         assert!(
@@ -85,12 +85,12 @@ fn random_problems() {
     for trial in 0..300 {
         let n = 1 + trial % 8;
         let m = 1 + trial % 2;
-        let a = Mat::<f64>::from_fn(n, n, |_, _| 2.0 * rnd());
-        let b = Mat::<f64>::from_fn(n, m, |_, _| rnd());
-        let c = Mat::<f64>::from_fn(n, n, |_, _| rnd());
-        let q = c.transpose() * &c + Mat::<f64>::identity(n, n) * 1e-2;
-        let r = Mat::<f64>::identity(m, m) * (0.5 + rnd().abs());
-        let s = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        let a = Matrix::from_fn(n, n, |_, _| 2.0 * rnd());
+        let b = Matrix::from_fn(n, m, |_, _| rnd());
+        let c = Matrix::from_fn(n, n, |_, _| rnd());
+        let q = &(&c.transpose() * &c) + &(&Matrix::identity(n) * 1e-2);
+        let r = &Matrix::identity(m) * (0.5 + rnd().abs());
+        let s = care(&a, &b, &q, &r)
             .unwrap_or_else(|e| panic!("trial {trial} (n = {n}): {e}"));
         worst = worst.max(s.relative_residual);
         assert!(
@@ -106,34 +106,34 @@ fn random_problems() {
 /// No stabilizing solution: an unstable mode that B does not reach; an undamped mode that Q does not see.
 #[test]
 fn no_stabilizing_solution() {
-    let a = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { [1.0, -1.0][i] } else { 0.0 });
-    let b = Mat::<f64>::from_fn(2, 1, |i, _| if i == 1 { 1.0 } else { 0.0 });
-    let q = Mat::<f64>::identity(2, 2);
-    let r = Mat::<f64>::identity(1, 1);
-    let e = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap_err();
+    let a = Matrix::from_fn(2, 2, |i, j| if i == j { [1.0, -1.0][i] } else { 0.0 });
+    let b = Matrix::from_fn(2, 1, |i, _| if i == 1 { 1.0 } else { 0.0 });
+    let q = Matrix::identity(2);
+    let r = Matrix::identity(1);
+    let e = care(&a, &b, &q, &r).unwrap_err();
     assert!(e.to_string().contains("no stabilizing solution"), "{e}");
     // an oscillator not seen by Q and not reached by B
-    let a = Mat::<f64>::from_fn(3, 3, |i, j| match (i, j) {
+    let a = Matrix::from_fn(3, 3, |i, j| match (i, j) {
         (0, 1) => 1.0,
         (1, 0) => -1.0,
         (2, 2) => -1.0,
         _ => 0.0,
     });
-    let b = Mat::<f64>::from_fn(3, 1, |i, _| if i == 2 { 1.0 } else { 0.0 });
-    let q = Mat::<f64>::from_fn(3, 3, |i, j| if i == 2 && j == 2 { 1.0 } else { 0.0 });
+    let b = Matrix::from_fn(3, 1, |i, _| if i == 2 { 1.0 } else { 0.0 });
+    let q = Matrix::from_fn(3, 3, |i, j| if i == 2 && j == 2 { 1.0 } else { 0.0 });
     // no stabilizing solution: a computation without an answer
-    let e = care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+    let e = care(&a, &b, &q, &r)
         .map(|_| ())
         .unwrap_err();
     assert!(matches!(e, seigyo::Error::Numerical(_)), "{e:?}");
     // bad input: A 2x2 with B 3x1 (dimension mismatch), R = 0 (not positive definite)
-    let z = Mat::<f64>::zeros(1, 1);
-    let i2 = Mat::<f64>::identity(2, 2);
-    let e = care(i2.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+    let z = Matrix::zeros(1, 1);
+    let i2 = Matrix::identity(2);
+    let e = care(&i2, &b, &q, &r)
         .map(|_| ())
         .unwrap_err();
     assert!(matches!(e, seigyo::Error::InvalidInput(_)), "{e:?}");
-    let e = care(a.as_ref(), b.as_ref(), q.as_ref(), z.as_ref())
+    let e = care(&a, &b, &q, &z)
         .map(|_| ())
         .unwrap_err();
     assert!(matches!(e, seigyo::Error::InvalidInput(_)), "{e:?}");

@@ -65,18 +65,18 @@ pub(super) fn c2d_ss_cmd(
     let m = Method::parse(method, prewarp)?;
     let sc: BilinearScaling = scaling.into();
     let scaling = scaling.name();
-    let am = to_mat(&parse_matrix(a, "a")?);
-    let bm = to_mat(&parse_matrix(
+    let am = parse_matrix(a, "a")?;
+    let bm = parse_matrix(
         b.ok_or_else(|| usage("--b is required with --a".into()))?,
         "b",
-    )?);
-    let cm = to_mat(&parse_matrix(
+    )?;
+    let cm = parse_matrix(
         c.ok_or_else(|| usage("--c is required with --a".into()))?,
         "c",
-    )?);
+    )?;
     let dm = match d {
-        Some(d) => to_mat(&parse_matrix(d, "d")?),
-        None => seigyo::linalg::Mat::zeros(cm.nrows(), bm.ncols()),
+        Some(d) => parse_matrix(d, "d")?,
+        None => seigyo::linalg::Matrix::zeros(cm.nrows(), bm.ncols()),
     };
     let sys = seigyo::ss::StateSpace::new(am, bm, cm, dm)?;
     let r = c2d_ss(&sys, ts, m, sc)?;
@@ -103,51 +103,16 @@ pub(super) fn c2d_ss_cmd(
     ))
 }
 
-/// A matrix written as in MATLAB: rows separated by ';', entries by spaces or commas, brackets optional.
-fn parse_matrix(text: &str, name: &str) -> Result<Vec<Vec<f64>>, Failure> {
-    let t = text.trim();
-    let inner = t.strip_prefix('[').unwrap_or(t);
-    let inner = inner.strip_suffix(']').unwrap_or(inner);
-    if inner.contains(['[', ']']) || t.starts_with('[') != t.ends_with(']') {
-        return Err(usage(format!(
-            "--{name}: unbalanced brackets in \"{text}\""
-        )));
+/// A matrix written as in MATLAB (`"0 1; -2 -3"`, see `seigyo::linalg::Matrix`'s `FromStr`), nonempty;
+/// the error names the flag and the row.
+fn parse_matrix(text: &str, name: &str) -> Result<seigyo::linalg::Matrix, Failure> {
+    let m: seigyo::linalg::Matrix = text
+        .parse()
+        .map_err(|e: seigyo::Error| usage(format!("--{name}: {e}")))?;
+    if m.nrows() == 0 {
+        return Err(usage(format!("--{name}: the matrix is empty")));
     }
-    let mut rows = Vec::new();
-    for (i, r) in inner.split(';').enumerate() {
-        let row: Vec<f64> = r
-            .split(|c: char| c == ',' || c.is_whitespace())
-            .filter(|x| !x.is_empty())
-            .map(|x| {
-                x.parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| {
-                        usage(format!(
-                            "--{name}: row {}: \"{x}\" is not a finite number",
-                            i + 1
-                        ))
-                    })
-            })
-            .collect::<Result<_, _>>()?;
-        if row.is_empty() {
-            return Err(usage(format!("--{name}: row {} is empty", i + 1)));
-        }
-        rows.push(row);
-    }
-    let w = rows[0].len();
-    if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != w) {
-        return Err(usage(format!(
-            "--{name}: row {} has {} entries, row 1 has {w}",
-            i + 1,
-            r.len()
-        )));
-    }
-    Ok(rows)
-}
-
-fn to_mat(rows: &[Vec<f64>]) -> seigyo::linalg::Mat<f64> {
-    seigyo::linalg::Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
+    Ok(m)
 }
 
 fn mat_json(rows: &[Vec<f64>]) -> Value {

@@ -24,7 +24,7 @@ fn blockdiag_by_hand() {
     let y = Mat::from_fn(1, 1, |_, _| 5.0);
     let m = blockdiag(x.as_ref(), y.as_ref());
     assert_eq!(
-        rows_of(m.as_ref()),
+        Matrix::from_mat(m).to_rows(),
         vec![
             vec![1.0, 2.0, 0.0],
             vec![3.0, 4.0, 0.0],
