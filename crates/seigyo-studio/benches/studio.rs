@@ -1,5 +1,6 @@
 //! What one change on the design screen costs (the server's work for a redraw: the design analysed with the
 //! exact delay and the four figures rendered): `cargo bench -p seigyo-studio`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 

@@ -1,6 +1,7 @@
 //! The studio's HTTP API against independent truths: seed 003's DC-motor design (Bc = 2.125 s + 3.125,
 //! PM 52.9352 deg), the core called directly for the PID rules and pole placement, a round trip through the
 //! exported design file; and its guards (token, Host, Origin, body size, paths, deadlines, versions).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 mod common;
 

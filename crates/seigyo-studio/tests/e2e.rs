@@ -6,6 +6,7 @@
 //! (`npm ci` in `crates/seigyo-studio/e2e`) and `/usr/bin/chromium` (or `$CHROMIUM`). `.ci/run` installs
 //! them and runs it explicitly with `cargo test -p seigyo-studio --test e2e -- --ignored`; run that way it
 //! fails when something is missing. It never passes without running the browser.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use std::path::Path;
 use std::process::{Command, Stdio};

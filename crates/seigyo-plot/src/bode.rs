@@ -1,0 +1,86 @@
+//! Bode plots: magnitude and phase panels, margins marked.
+
+use crate::figure::{Figure, Line, Marker, Panel};
+
+/// One frequency response for [`bode_figure`]: magnitude in dB and unwrapped phase in degrees.
+#[derive(Clone, Debug)]
+pub struct BodeSeries {
+    /// Legend.
+    pub label: String,
+    /// Frequencies (rad/s, or Hz when the figure says so).
+    pub w: Vec<f64>,
+    /// Magnitude (dB).
+    pub mag_db: Vec<f64>,
+    /// Phase (deg).
+    pub phase_deg: Vec<f64>,
+}
+
+/// Margins to mark on a Bode plot: `(frequency, label)` on the magnitude (gain crossover) and the phase
+/// (phase crossover) panels.
+#[derive(Clone, Debug, Default)]
+pub struct BodeMarks {
+    /// Gain crossovers: `(w, phase_deg_there, label)`.
+    pub gain_crossovers: Vec<(f64, f64, String)>,
+    /// Phase crossovers: `(w, mag_db_there, label)`.
+    pub phase_crossovers: Vec<(f64, f64, String)>,
+}
+
+/// Bode plot: magnitude (dB) over phase (deg), frequency in rad/s or Hz (labelled so), margins marked.
+pub fn bode_figure(title: &str, series: &[BodeSeries], hz: bool, marks: &BodeMarks) -> Figure {
+    let unit = if hz {
+        "frequency (Hz)"
+    } else {
+        "frequency (rad/s)"
+    };
+    let mag = Panel {
+        title: String::new(),
+        x_label: unit.into(),
+        y_label: "magnitude (dB)".into(),
+        log_x: true,
+        lines: series
+            .iter()
+            .map(|s| Line::new(s.label.clone(), s.w.clone(), s.mag_db.clone()))
+            .collect(),
+        hlines: vec![(0.0, "0 dB".into())],
+        markers: marks
+            .gain_crossovers
+            .iter()
+            .map(|(w, _, l)| Marker {
+                label: l.clone(),
+                x: *w,
+                y: 0.0,
+            })
+            .collect(),
+        ..Panel::default()
+    };
+    let phase = Panel {
+        x_label: unit.into(),
+        y_label: "phase (deg)".into(),
+        log_x: true,
+        lines: series
+            .iter()
+            .map(|s| Line::new(String::new(), s.w.clone(), s.phase_deg.clone()))
+            .collect(),
+        hlines: vec![(-180.0, "-180 deg".into())],
+        markers: marks
+            .gain_crossovers
+            .iter()
+            .map(|(w, ph, l)| Marker {
+                label: l.clone(),
+                x: *w,
+                y: *ph,
+            })
+            .chain(marks.phase_crossovers.iter().map(|(w, _, l)| Marker {
+                label: l.clone(),
+                x: *w,
+                y: -180.0,
+            }))
+            .collect(),
+        ..Panel::default()
+    };
+    Figure {
+        title: title.into(),
+        panels: vec![mag, phase],
+        size: (900, 700),
+    }
+}
