@@ -2211,3 +2211,19 @@ fn tune_optimal_disturbance_objective_is_the_reported_ise() {
         );
     }
 }
+
+/// Matrices on the command line are read by `seigyo::linalg::Matrix`'s MATLAB-syntax parser: a ragged or
+/// malformed matrix is bad input (exit 2) whose message names the flag and the row (read by hand:
+/// `[-1 0; 1]` has 2 entries in row 1 and 1 in row 2; `x` in row 2 of `[-1; x]` is no number).
+#[test]
+fn matrix_flags_name_the_bad_row() {
+    for (a, msg) in [
+        ("[-1 0; 1]", "--a: row 2 has 1 entry, row 1 has 2"),
+        ("[-1; x]", "--a: row 2: \"x\" is not a finite number"),
+        ("[]", "--a: the matrix is empty"),
+    ] {
+        let (code, _, err) = seigyo(&["c2d", "--a", a, "--b", "1", "--c", "1", "--ts", "0.1"]);
+        assert_eq!(code, 2, "{a}: {err}");
+        assert!(err.contains(msg), "{a}: {err}");
+    }
+}

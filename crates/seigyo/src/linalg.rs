@@ -1,7 +1,9 @@
 //! Linear algebra: the one home of everything matrix-shaped.
 //!
 //! Dense factorizations come from [faer] (pinned in the workspace). This module wraps the few calls the
-//! core needs so that later Schur, Sylvester and Riccati code has a single place to live.
+//! core needs so that later Schur, Sylvester and Riccati code has a single place to live. The public type
+//! is [`Matrix`] (MATLAB text form, JSON as rows) with its methods (eigenvalues, SVD, solves, inverse,
+//! `expm`, `logm`) and [`care`]; faer types stay inside the crate.
 //!
 //! Hand-written here, and why:
 //! - [`hessenberg_eigenvalues`]: the Francis double-shift QR iteration on an upper Hessenberg matrix

@@ -1,8 +1,7 @@
 //! [`Matrix`]: the core's own dense, owned matrix. The public API of `linalg` and `ss` takes and returns it,
 //! so no faer type appears in a public signature (faer stays an implementation detail, pinned in the
 //! workspace, and can be upgraded without breaking users). Inside the crate it is a newtype over
-//! `faer::Mat`: [`Matrix::mat`] and [`Matrix::as_ref`] hand the numerical code the faer matrix without a
-//! copy.
+//! `faer::Mat`: crate-internal accessors hand the numerical code the faer matrix without a copy.
 //!
 //! Text form: MATLAB's matrix syntax, `[0 1; -2 -3]` (rows separated by `;`, entries by spaces or commas,
 //! brackets optional), both for [`Display`](core::fmt::Display) and [`FromStr`](core::str::FromStr).
