@@ -156,7 +156,7 @@ pub fn c2d(g: &Tf, ts: f64, method: Method, fractional: FractionalDelay) -> Resu
                 }
             });
             let dd = Mat::zeros(1, 1);
-            let dss = StateSpace::new(ad, bd, cd, dd)?;
+            let dss = StateSpace::from_mats(ad, bd, cd, dd)?;
             frac_note = Some(format!(
                 "fractional delay {frac:.6} T exact (modified z-transform)"
             ));

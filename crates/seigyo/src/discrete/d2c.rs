@@ -74,7 +74,7 @@ fn d2c_zoh(h: &DiscreteTf) -> Result<Tf> {
     let l = linalg::logm(m.as_ref())?;
     let a = Mat::from_fn(n, n, |i, j| l[(i, j)] / h.ts);
     let b = Mat::from_fn(n, 1, |i, _| l[(i, n)] / h.ts);
-    let cont = StateSpace::new(a, b, ss.c_mat().clone(), ss.d_mat().clone())?;
+    let cont = StateSpace::from_mats(a, b, ss.c_mat().clone(), ss.d_mat().clone())?;
     let g = cont.to_tf(0, 0)?;
     let delay = d_extra as f64 * h.ts;
     let (gn, gd) = (

@@ -70,19 +70,19 @@ pub fn c2d_ss(
     match method {
         Method::Zoh => {
             let (phi, g0, _) = hold_blocks(a, b, ts)?;
-            StateSpace::new(phi, g0, c.clone(), d.clone())
+            StateSpace::from_mats(phi, g0, c.clone(), d.clone())
         }
         Method::Foh => {
             let (phi, g0, g1) = hold_blocks(a, b, ts)?;
             let bd = &g0 - &g1 + &phi * &g1;
             let dd = d + c * &g1;
-            StateSpace::new(phi, bd, c.clone(), dd)
+            StateSpace::from_mats(phi, bd, c.clone(), dd)
         }
         Method::Impulse => {
             let (phi, _, _) = hold_blocks(a, b, ts)?;
             let bd = (&phi * b) * ts;
             let dd = d + (c * b) * ts;
-            StateSpace::new(phi, bd, c.clone(), dd)
+            StateSpace::from_mats(phi, bd, c.clone(), dd)
         }
         Method::Matched => Err(Error::Unsupported(
             "matched pole-zero needs a SISO transfer function (use c2d on the transfer function)"
@@ -105,7 +105,7 @@ pub fn c2d_ss(
                 BilinearScaling::Symmetric => (&bd0 * t.sqrt(), &cd0 * t.sqrt()),
                 BilinearScaling::ScaledC => (bd0, &cd0 * t),
             };
-            StateSpace::new(ad, bd, cd, dd)
+            StateSpace::from_mats(ad, bd, cd, dd)
         }
     }
 }
@@ -139,7 +139,7 @@ pub fn d2c_ss(sys: &StateSpace, ts: f64, method: Method) -> Result<StateSpace> {
                 let dc = d - &(&(c * &bc) * ts);
                 (bc, dc)
             };
-            StateSpace::new(ac, bc, c.clone(), dc)
+            StateSpace::from_mats(ac, bc, c.clone(), dc)
         }
         Method::Zoh => {
             let big = Mat::from_fn(n + m, n + m, |i, j| {
@@ -156,7 +156,7 @@ pub fn d2c_ss(sys: &StateSpace, ts: f64, method: Method) -> Result<StateSpace> {
             let l = linalg::logm(big.as_ref())?;
             let ac = Mat::from_fn(n, n, |i, j| l[(i, j)] / ts);
             let bc = Mat::from_fn(n, m, |i, j| l[(i, n + j)] / ts);
-            StateSpace::new(ac, bc, c.clone(), d.clone())
+            StateSpace::from_mats(ac, bc, c.clone(), d.clone())
         }
         meth => {
             let (alpha, t) = meth.gbt(ts).ok_or_else(|| {
@@ -173,7 +173,7 @@ pub fn d2c_ss(sys: &StateSpace, ts: f64, method: Method) -> Result<StateSpace> {
             let bc = &(&wi * b) * (1.0 / t);
             let cc = c * &wi;
             let dc = d - &(&(&cc * b) * alpha);
-            StateSpace::new(ac, bc, cc, dc)
+            StateSpace::from_mats(ac, bc, cc, dc)
         }
     }
 }
