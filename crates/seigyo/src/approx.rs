@@ -81,8 +81,74 @@ pub struct PadeModel {
     /// The delays that were replaced (s).
     pub delays_replaced_s: Vec<f64>,
     /// Where the approximation is poor.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<ApproxWarning>,
 }
+
+/// What [`pade`] says about its model; serialised as the sentence of its `Display`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ApproxWarning {
+    /// The model has no delay: nothing was replaced.
+    NoDelay,
+    /// An `[m/n]` approximant with `m > n` is improper.
+    Improper {
+        /// Numerator order.
+        m: usize,
+        /// Denominator order.
+        n: usize,
+    },
+    /// The approximant of `exp(-tau s)` is off by more than 0.1 below the model's fastest dynamics.
+    OrderTooLow {
+        /// Numerator order.
+        m: usize,
+        /// Denominator order.
+        n: usize,
+        /// The (largest) delay replaced (s).
+        tau: f64,
+        /// Where the error reaches 0.1 (rad/s).
+        valid_to_rad_s: f64,
+        /// The model's fastest feature frequency (rad/s).
+        fastest_rad_s: f64,
+    },
+    /// Which approximant replaced the delays, and where its error stays below 0.1.
+    Replaced {
+        /// Numerator order.
+        m: usize,
+        /// Denominator order.
+        n: usize,
+        /// `w T` below which `|error| < 0.1`.
+        valid_wt: f64,
+    },
+}
+
+impl core::fmt::Display for ApproxWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ApproxWarning::NoDelay => {
+                write!(f, "the model has no delay: nothing was approximated")
+            }
+            ApproxWarning::Improper { m, n } => write!(
+                f,
+                "a [{m}/{n}] approximant has more zeros than poles: the approximation is improper"
+            ),
+            ApproxWarning::OrderTooLow {
+                m,
+                n,
+                tau,
+                valid_to_rad_s,
+                fastest_rad_s,
+            } => write!(
+                f,
+                "the [{m}/{n}] approximant of exp(-{tau}*s) is off by more than 0.1 beyond w = {valid_to_rad_s:.4} rad/s, below the model's fastest dynamics ({fastest_rad_s:.4} rad/s): raise the order"
+            ),
+            ApproxWarning::Replaced { m, n, valid_wt } => write!(
+                f,
+                "exp(-T*s) replaced by the [{m}/{n}] Padé approximant (|error| < 0.1 for w T < {valid_wt:.3})"
+            ),
+        }
+    }
+}
+
+crate::serde_util::serialize_as_text!(ApproxWarning);
 
 /// `|exp(-j w T) - P(jw T)/Q(jw T)|` at each frequency: the approximation error as data.
 pub fn pade_error(t: f64, m: usize, n: usize, w: &[f64]) -> Result<Vec<f64>> {
@@ -135,12 +201,10 @@ pub fn pade(g: &Tf, n: usize, m: Option<usize>) -> Result<PadeModel> {
     let delays = g.delays();
     let mut warnings = Vec::new();
     if delays.is_empty() {
-        warnings.push("the model has no delay: nothing was approximated".into());
+        warnings.push(ApproxWarning::NoDelay);
     }
     if m > n {
-        warnings.push(format!(
-            "a [{m}/{n}] approximant has more zeros than poles: the approximation is improper"
-        ));
+        warnings.push(ApproxWarning::Improper { m, n });
     }
     let approx: Vec<(f64, Poly, Poly)> = delays
         .iter()
@@ -175,14 +239,19 @@ pub fn pade(g: &Tf, n: usize, m: Option<usize>) -> Result<PadeModel> {
         let wmax = feats.iter().cloned().fold(0.0, f64::max);
         let valid = pade_valid_wt(m, n, 0.1)?;
         if wmax * tau > valid {
-            warnings.push(format!(
-                "the [{m}/{n}] approximant of exp(-{tau}*s) is off by more than 0.1 beyond w = {:.4} rad/s, below the model's fastest dynamics ({wmax:.4} rad/s): raise the order",
-                valid / tau
-            ));
+            warnings.push(ApproxWarning::OrderTooLow {
+                m,
+                n,
+                tau,
+                valid_to_rad_s: valid / tau,
+                fastest_rad_s: wmax,
+            });
         }
-        warnings.push(format!(
-            "exp(-T*s) replaced by the [{m}/{n}] Padé approximant (|error| < 0.1 for w T < {valid:.3})"
-        ));
+        warnings.push(ApproxWarning::Replaced {
+            m,
+            n,
+            valid_wt: valid,
+        });
     }
     Ok(PadeModel {
         num: model
@@ -387,7 +456,26 @@ mod tests {
                 / C64::new(1.0, 0.1 * w);
             assert!((p.model.eval_jw(w) - want).norm() < 1e-14);
         }
-        assert!(p.warnings.iter().any(|w| w.contains("Padé")));
+        // pade_valid_wt(2, 2, 0.1) is the w T where |e^{-jx} - P/Q| first reaches 0.1
+        assert!(
+            p.warnings
+                .iter()
+                .any(|w| matches!(w, ApproxWarning::Replaced { m: 2, n: 2, .. }))
+        );
+        // the sentence users read (and JSON carries), pinned as text
+        assert_eq!(
+            ApproxWarning::Replaced {
+                m: 2,
+                n: 2,
+                valid_wt: 1.23456
+            }
+            .to_string(),
+            "exp(-T*s) replaced by the [2/2] Padé approximant (|error| < 0.1 for w T < 1.235)"
+        );
+        assert_eq!(
+            serde_json::to_string(&ApproxWarning::Improper { m: 3, n: 2 }).unwrap(),
+            "\"a [3/2] approximant has more zeros than poles: the approximation is improper\""
+        );
         // The error grows with w T; the [n/n] approximant is all-pass (|P/Q| = 1): error <= 2.
         let e = pade_error(1.0, 3, 3, &[0.1, 1.0, 10.0, 100.0]).unwrap();
         assert!(e[0] < 1e-9 && e[1] < 1e-3 && e[2] > 0.1 && e.iter().all(|x| *x <= 2.0 + 1e-12));

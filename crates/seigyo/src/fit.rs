@@ -191,8 +191,40 @@ pub struct Fit {
     /// The horizon of that comparison (s).
     pub horizon_s: f64,
     /// Notes (e.g. approximations the half rule made).
-    pub warnings: Vec<String>,
+    pub warnings: Vec<FitWarning>,
 }
+
+/// What a [`Fit`] says about its model; serialised as the sentence of its `Display`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FitWarning {
+    /// The half rule approximates for tuning; it does not fit the response.
+    HalfRule,
+    /// The model's step response is far from the plant's.
+    PoorFit {
+        /// The model's form.
+        kind: ModelKind,
+        /// RMS of the step-response difference, relative (a fraction, printed in %).
+        rms_error: f64,
+    },
+}
+
+impl core::fmt::Display for FitWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            FitWarning::HalfRule => write!(
+                f,
+                "half rule: an approximation made for tuning (Skogestad 2003), not a best fit of the response"
+            ),
+            FitWarning::PoorFit { kind, rms_error } => write!(
+                f,
+                "the {kind:?} model's step response differs from the plant's by {:.1} % RMS: rules tuned on it may not suit the plant",
+                100.0 * rms_error
+            ),
+        }
+    }
+}
+
+crate::serde_util::serialize_as_text!(FitWarning);
 
 /// Recognises a plant that has the form already (up to scaling of numerator and denominator).
 ///
@@ -420,7 +452,7 @@ pub fn fit(g: &Tf, kind: ModelKind, method: FitMethod) -> Result<Fit> {
             )));
         }
         FitMethod::HalfRule => {
-            warnings.push("half rule: an approximation made for tuning (Skogestad 2003), not a best fit of the response".into());
+            warnings.push(FitWarning::HalfRule);
             half_rule(g, kind)?
         }
         FitMethod::Step => least_squares(g, kind, |m| step_rms(m, &t, &y).powi(2))?,
@@ -441,10 +473,10 @@ pub fn fit(g: &Tf, kind: ModelKind, method: FitMethod) -> Result<Fit> {
     };
     let err = step_rms(&model, &t, &y);
     if err > 0.05 {
-        warnings.push(format!(
-            "the {kind:?} model's step response differs from the plant's by {:.1} % RMS: rules tuned on it may not suit the plant",
-            100.0 * err
-        ));
+        warnings.push(FitWarning::PoorFit {
+            kind,
+            rms_error: err,
+        });
     }
     Ok(Fit {
         model,

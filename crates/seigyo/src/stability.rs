@@ -72,8 +72,55 @@ pub struct CharacteristicRoots {
     /// The Padé order used for the candidates.
     pub pade_order: usize,
     /// Notes and warnings.
-    pub notes: Vec<String>,
+    pub notes: Vec<StabilityNote>,
 }
+
+/// What [`CharacteristicRoots`] says about its roots and verdict; serialised as the sentence of its
+/// `Display`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StabilityNote {
+    /// Fewer roots were asked for than a polynomial has.
+    FewerRoots {
+        /// The polynomial's degree (and number of roots).
+        degree: usize,
+    },
+    /// The argument-principle count did not confirm that the list is complete to its right.
+    Unconfirmed,
+    /// A neutral equation whose difference operator has spectral radius `>= 1`.
+    NeutralUnstable {
+        /// The spectral radius.
+        radius: f64,
+    },
+    /// The argument-principle count overrode the verdict of the computed roots.
+    CountOverrides {
+        /// Right-half-plane roots counted.
+        rhp_roots: i64,
+    },
+}
+
+impl core::fmt::Display for StabilityNote {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            StabilityNote::FewerRoots { degree } => {
+                write!(f, "a polynomial of degree {degree} has only {degree} roots")
+            }
+            StabilityNote::Unconfirmed => write!(
+                f,
+                "the independent argument-principle count did not confirm that no root is missing right of the last one listed"
+            ),
+            StabilityNote::NeutralUnstable { radius } => write!(
+                f,
+                "neutral equation with difference-operator spectral radius {radius:.6} >= 1: infinitely many roots lie on or approach the imaginary axis from the right; unstable whatever the finitely many computed roots show"
+            ),
+            StabilityNote::CountOverrides { rhp_roots } => write!(
+                f,
+                "the argument-principle count finds {rhp_roots} right-half-plane roots"
+            ),
+        }
+    }
+}
+
+crate::serde_util::serialize_as_text!(StabilityNote);
 
 fn residual_scale(q: &QuasiPoly, s: C64) -> f64 {
     let r = s.norm();
@@ -167,9 +214,7 @@ pub fn characteristic_roots(q: &QuasiPoly, count: usize) -> Result<Characteristi
         let rhp = p.roots()?.iter().filter(|z| z.re > 0.0).count() as i64;
         let stable = p.roots()?.iter().all(|z| z.re < 0.0);
         if total < count {
-            notes.push(format!(
-                "a polynomial of degree {total} has only {total} roots"
-            ));
+            notes.push(StabilityNote::FewerRoots { degree: total });
         }
         return Ok(CharacteristicRoots {
             roots: r
@@ -301,9 +346,7 @@ pub fn characteristic_roots(q: &QuasiPoly, count: usize) -> Result<Characteristi
     }
     let (mut found, verified) = best.unwrap_or((Vec::new(), false));
     if !verified {
-        notes.push(
-            "the independent argument-principle count did not confirm that no root is missing right of the last one listed".into(),
-        );
+        notes.push(StabilityNote::Unconfirmed);
     }
     found.truncate(count);
     let rhp_count = crate::freq::rhp_zeros_quasi(q).ok();
@@ -318,16 +361,12 @@ pub fn characteristic_roots(q: &QuasiPoly, count: usize) -> Result<Characteristi
     if let Some(rho) = nrad {
         if rho >= 1.0 {
             stable = false;
-            notes.push(format!(
-                "neutral equation with difference-operator spectral radius {rho:.6} >= 1: infinitely many roots lie on or approach the imaginary axis from the right; unstable whatever the finitely many computed roots show"
-            ));
+            notes.push(StabilityNote::NeutralUnstable { radius: rho });
         }
     }
     if let Some(k) = rhp_count {
         if (k == 0) != stable && nrad.map(|r| r < 1.0).unwrap_or(true) {
-            notes.push(format!(
-                "the argument-principle count finds {k} right-half-plane roots"
-            ));
+            notes.push(StabilityNote::CountOverrides { rhp_roots: k });
             stable = k == 0;
         }
     }

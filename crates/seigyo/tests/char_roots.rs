@@ -3,7 +3,7 @@
 
 use seigyo::expr::parse;
 use seigyo::freq::nyquist_stability;
-use seigyo::stability::{characteristic_roots, lambert_w};
+use seigyo::stability::{StabilityNote, characteristic_roots, lambert_w};
 use seigyo::{C64, Poly};
 use std::f64::consts::PI;
 
@@ -114,7 +114,9 @@ fn several_delays_and_neutral_cases_agree_with_nyquist() {
         }
         if r.neutral_radius.map(|x| x < 1.0).unwrap_or(true) {
             assert!(
-                r.notes.iter().all(|n| !n.contains("did not confirm")),
+                r.notes
+                    .iter()
+                    .all(|n| !matches!(n, StabilityNote::Unconfirmed)),
                 "{e}: {:?}",
                 r.notes
             );
@@ -184,7 +186,9 @@ fn verdict_agrees_with_nyquist_on_random_loops() {
         );
         // The verdict came from the computed roots themselves, not from the count overriding them.
         assert!(
-            !r.notes.iter().any(|n| n.contains("count finds")),
+            !r.notes
+                .iter()
+                .any(|n| matches!(n, StabilityNote::CountOverrides { .. })),
             "{e}: {:?}",
             r.notes
         );

@@ -85,8 +85,91 @@ pub struct Design {
     /// Conditions (`n + 1` coefficients of `P`, one of them the free scale `a_0`).
     pub equations: usize,
     /// Notes: targets not met, an improper or unstable controller, a Padé model used.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<CdmWarning>,
 }
+
+/// What a CDM [`Design`] says about itself; serialised as the sentence of its `Display`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CdmWarning {
+    /// An achieved stability index outside its target range.
+    GammaOutside {
+        /// Which index (`gamma_1` is 1).
+        index: usize,
+        /// The achieved value.
+        gamma: f64,
+        /// The target's lower end.
+        lo: f64,
+        /// The target's upper end.
+        hi: f64,
+    },
+    /// The achieved equivalent time constant outside its target range.
+    TauOutside {
+        /// The achieved value (s).
+        tau: f64,
+        /// The target's lower end (s).
+        lo: f64,
+        /// The target's upper end (s).
+        hi: f64,
+    },
+    /// The closed loop `P(s)` is not stable.
+    Unstable,
+    /// The controller `Bc/Ac` is improper.
+    ImproperController {
+        /// `deg Bc`.
+        deg_bc: usize,
+        /// `deg Ac`.
+        deg_ac: usize,
+    },
+    /// `Ac` has right-half-plane roots.
+    UnstableController,
+    /// `Bp(0) = 0`: no constant pre-filter removes the steady-state error.
+    NoPrefilter,
+    /// The plant's delay was replaced by a Padé approximant for the design ([`plant_polys`]).
+    PadeModel {
+        /// The delay (s).
+        delay_s: f64,
+        /// The approximant's order (numerator and denominator).
+        order: usize,
+    },
+}
+
+impl core::fmt::Display for CdmWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            CdmWarning::GammaOutside {
+                index,
+                gamma,
+                lo,
+                hi,
+            } => write!(
+                f,
+                "gamma_{index} = {gamma:.6} is outside its target [{lo}, {hi}]"
+            ),
+            CdmWarning::TauOutside { tau, lo, hi } => {
+                write!(f, "tau = {tau:.6} s is outside its target [{lo}, {hi}]")
+            }
+            CdmWarning::Unstable => write!(f, "the closed loop P(s) is NOT stable"),
+            CdmWarning::ImproperController { deg_bc, deg_ac } => write!(
+                f,
+                "the controller Bc/Ac is improper (deg Bc = {deg_bc} > deg Ac = {deg_ac}): it differentiates the output; realise it with a filter"
+            ),
+            CdmWarning::UnstableController => write!(
+                f,
+                "the controller Ac has roots in the right half-plane (an unstable controller)"
+            ),
+            CdmWarning::NoPrefilter => write!(
+                f,
+                "Bp(0) = 0: no constant pre-filter gives zero steady-state error; Ba = 1"
+            ),
+            CdmWarning::PadeModel { delay_s, order } => write!(
+                f,
+                "the delay {delay_s} s is replaced by its [{order}/{order}] Padé approximant for the design; margins and the step response keep it exact"
+            ),
+        }
+    }
+}
+
+crate::serde_util::serialize_as_text!(CdmWarning);
 
 /// The unknown controller coefficients and the linear map to `P`'s ascending coefficients:
 /// `P = M x + c`.
@@ -465,45 +548,41 @@ fn finish(
     let mut warnings = Vec::new();
     for (i, (g, r)) in analysis.gamma.iter().zip(gamma_ranges).enumerate() {
         if !(*g >= r[0] * (1.0 - 1e-6) && *g <= r[1] * (1.0 + 1e-6)) {
-            warnings.push(format!(
-                "gamma_{} = {g:.6} is outside its target [{}, {}]",
-                i + 1,
-                r[0],
-                r[1]
-            ));
+            warnings.push(CdmWarning::GammaOutside {
+                index: i + 1,
+                gamma: *g,
+                lo: r[0],
+                hi: r[1],
+            });
         }
     }
     if !(analysis.tau >= tau_range[0] * (1.0 - 1e-6) && analysis.tau <= tau_range[1] * (1.0 + 1e-6))
     {
-        warnings.push(format!(
-            "tau = {:.6} s is outside its target [{}, {}]",
-            analysis.tau, tau_range[0], tau_range[1]
-        ));
+        warnings.push(CdmWarning::TauOutside {
+            tau: analysis.tau,
+            lo: tau_range[0],
+            hi: tau_range[1],
+        });
     }
     if !analysis.stable {
-        warnings.push("the closed loop P(s) is NOT stable".into());
+        warnings.push(CdmWarning::Unstable);
     }
     if bc.degree() > ac.degree() {
-        warnings.push(format!(
-            "the controller Bc/Ac is improper (deg Bc = {} > deg Ac = {}): it differentiates the output; realise it with a filter",
-            bc.degree(),
-            ac.degree()
-        ));
+        warnings.push(CdmWarning::ImproperController {
+            deg_bc: bc.degree(),
+            deg_ac: ac.degree(),
+        });
     }
     if let Ok(r) = ac.roots() {
         if r.iter().any(|z| z.re > 1e-12 * (1.0 + z.norm())) {
-            warnings.push(
-                "the controller Ac has roots in the right half-plane (an unstable controller)"
-                    .into(),
-            );
+            warnings.push(CdmWarning::UnstableController);
         }
     }
     let b0 = bp.coeff(0);
     let ba = if b0 != 0.0 {
         vec![p.coeff(0) / b0]
     } else {
-        warnings
-            .push("Bp(0) = 0: no constant pre-filter gives zero steady-state error; Ba = 1".into());
+        warnings.push(CdmWarning::NoPrefilter);
         vec![1.0]
     };
     Ok(Design {
@@ -529,7 +608,7 @@ fn finish(
 pub fn plant_polys(
     g: &crate::tf::Tf,
     pade_order: usize,
-) -> Result<(Poly, Poly, f64, Option<String>)> {
+) -> Result<(Poly, Poly, f64, Option<CdmWarning>)> {
     let (n, d, l) = g.as_rational_delay().ok_or_else(|| {
         Error::InvalidInput(format!(
             "a CDM plant must be rational times one delay, got {g}"
@@ -551,9 +630,10 @@ pub fn plant_polys(
         pd,
         pn,
         l,
-        Some(format!(
-            "the delay {l} s is replaced by its [{pade_order}/{pade_order}] Padé approximant for the design; margins and the step response keep it exact"
-        )),
+        Some(CdmWarning::PadeModel {
+            delay_s: l,
+            order: pade_order,
+        }),
     ))
 }
 
@@ -563,7 +643,7 @@ pub fn design_and_report(
     ap: &Poly,
     bp: &Poly,
     delay: f64,
-    note: Option<String>,
+    note: Option<CdmWarning>,
     spec: &DesignSpec,
     points: usize,
 ) -> Result<(Design, LoopReport)> {
@@ -618,7 +698,9 @@ pub(super) mod tests {
             "{d:?}"
         );
         assert!(
-            d.warnings.iter().all(|w| w.contains("improper")),
+            d.warnings
+                .iter()
+                .all(|w| matches!(w, CdmWarning::ImproperController { .. })),
             "{:?}",
             d.warnings
         );

@@ -24,7 +24,8 @@ pub use analysis::{
     standard_span_decades,
 };
 pub use design::{
-    Coef, Design, DesignSpec, EXACT_TOLERANCE, MAX_DEGREE, design, design_and_report, plant_polys,
+    CdmWarning, Coef, Design, DesignSpec, EXACT_TOLERANCE, MAX_DEGREE, design, design_and_report,
+    plant_polys,
 };
 pub use robustness::{
     ComparisonRow, LoopReport, Robustness, compare_with_lq, loop_report, robustness,

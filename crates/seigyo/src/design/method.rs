@@ -362,7 +362,7 @@ pub enum Extras {
         /// The optimiser's report.
         optimization: Option<crate::pid::Optimization>,
         /// Notes.
-        warnings: Vec<String>,
+        warnings: Vec<crate::pid::TuningWarning>,
     },
     /// CDM.
     Cdm {
@@ -379,7 +379,7 @@ pub enum Extras {
         /// `P = Ap Ac + Bp Bc` (the Padé model's), descending.
         diagram_coeffs: Vec<f64>,
         /// Notes.
-        warnings: Vec<String>,
+        warnings: Vec<crate::cdm::CdmWarning>,
         /// The comparison with the LQ servo.
         comparison: Option<Vec<crate::cdm::ComparisonRow>>,
     },

@@ -74,8 +74,93 @@ pub struct Margins {
     /// How the crossings were found: `"exact"` (polynomial roots and a phase bound) or `"sampled"`.
     pub method: &'static str,
     /// Anything the user should know about these numbers.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<MarginWarning>,
 }
+
+/// What [`margins`] says about its numbers; serialised as the sentence of its `Display`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MarginWarning {
+    /// The crossings were found by sampling (several or internal delays).
+    Sampled {
+        /// The grid's upper end (rad/s).
+        bound_rad_s: f64,
+    },
+    /// Some crossings are determined only loosely by the loop's coefficients.
+    IllConditioned {
+        /// How many crossings.
+        count: usize,
+        /// The worst one (rad/s).
+        w_rad_s: f64,
+        /// Its relative sensitivity to rounding-level perturbations of the coefficients.
+        relative: f64,
+    },
+    /// `|L(jw)| = 1` at every frequency: no isolated gain crossover.
+    AllPass,
+    /// The gain-crossover search ran out of its evaluation budget.
+    GainBudget,
+    /// Phase crossovers are listed only up to a frequency below the search bound.
+    PhaseListedTo {
+        /// The last frequency listed (rad/s).
+        listed_to_rad_s: f64,
+        /// How many are listed.
+        count: usize,
+        /// The search bound not reached (rad/s).
+        bound_rad_s: f64,
+    },
+    /// The closed loop is not stable, for the reason the Nyquist criterion gives
+    /// ([`NyquistStability::reason`]).
+    NotStable {
+        /// The Nyquist criterion's reason.
+        reason: String,
+    },
+    /// The closed loop is unstable with this many right-half-plane poles.
+    Unstable {
+        /// Closed-loop right-half-plane poles.
+        rhp_poles: i64,
+    },
+}
+
+impl core::fmt::Display for MarginWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            MarginWarning::Sampled { bound_rad_s } => write!(
+                f,
+                "crossings found by sampling the exact response on a fine grid up to {bound_rad_s:.4e} rad/s (the loop has several or internal delays); a crossing narrower than the grid could be missed"
+            ),
+            MarginWarning::IllConditioned {
+                count,
+                w_rad_s,
+                relative,
+            } => write!(
+                f,
+                "{count} crossing(s) are ill-conditioned: the loop's coefficients determine them only loosely (at {w_rad_s:.6e} rad/s to a relative {relative:.1e}; roots clustered near the axis or coefficients that cancel)"
+            ),
+            MarginWarning::AllPass => write!(
+                f,
+                "|L(jw)| = 1 at every frequency (an all-pass loop): no isolated gain crossover"
+            ),
+            MarginWarning::GainBudget => write!(
+                f,
+                "the gain-crossover search ran out of its evaluation budget (|L(jw)| stays near 1 over a wide band): tangential crossings may be missed"
+            ),
+            MarginWarning::PhaseListedTo {
+                listed_to_rad_s,
+                count,
+                bound_rad_s,
+            } => write!(
+                f,
+                "phase crossovers are listed up to {listed_to_rad_s:.6e} rad/s only ({count} of them; the dead time makes them dense and the search bound {bound_rad_s:.4e} rad/s was not reached): the gain margin is the best of those"
+            ),
+            MarginWarning::NotStable { reason } => f.write_str(reason),
+            MarginWarning::Unstable { rhp_poles } => write!(
+                f,
+                "the closed loop is unstable ({rhp_poles} right-half-plane poles): margins describe an unstable loop"
+            ),
+        }
+    }
+}
+
+crate::serde_util::serialize_as_text!(MarginWarning);
 
 /// Margins of the loop `l` (see [`Margins`]). Needs a proper loop.
 ///
@@ -110,9 +195,7 @@ pub fn margins(l: &Tf) -> Result<Margins> {
         }
         None => {
             let (gw, pw, bound) = crossings_sampled(l)?;
-            warnings.push(format!(
-                "crossings found by sampling the exact response on a fine grid up to {bound:.4e} rad/s (the loop has several or internal delays); a crossing narrower than the grid could be missed"
-            ));
+            warnings.push(MarginWarning::Sampled { bound_rad_s: bound });
             (gw, pw, Some(bound), "sampled")
         }
     };
@@ -239,12 +322,11 @@ pub fn margins(l: &Tf) -> Result<Margins> {
     });
     if !nyq.stable {
         if let Some(r) = &nyq.reason {
-            warnings.push(r.clone());
+            warnings.push(MarginWarning::NotStable { reason: r.clone() });
         } else {
-            warnings.push(format!(
-                "the closed loop is unstable ({} right-half-plane poles): margins describe an unstable loop",
-                nyq.closed_loop_rhp_poles.unwrap_or(0)
-            ));
+            warnings.push(MarginWarning::Unstable {
+                rhp_poles: nyq.closed_loop_rhp_poles.unwrap_or(0),
+            });
         }
     }
     Ok(Margins {
@@ -282,7 +364,7 @@ fn ill_conditioned(
     d: &Poly,
     gain_w: &[f64],
     phase_w: &[f64],
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<MarginWarning>,
 ) {
     let tau = l.delays().iter().cloned().fold(0.0, f64::max);
     let mut worst: Option<(f64, f64)> = None;
@@ -313,9 +395,11 @@ fn ill_conditioned(
         check(w, &|a, b| (l.eval_jw(b) / l.eval_jw(a)).arg());
     }
     if let Some((w, r)) = worst {
-        warnings.push(format!(
-            "{count} crossing(s) are ill-conditioned: the loop's coefficients determine them only loosely (at {w:.6e} rad/s to a relative {r:.1e}; roots clustered near the axis or coefficients that cancel)"
-        ));
+        warnings.push(MarginWarning::IllConditioned {
+            count,
+            w_rad_s: w,
+            relative: r,
+        });
     }
 }
 
@@ -401,16 +485,14 @@ fn gain_crossovers(
     d: &Poly,
     fac: &Factored,
     chk: &Checked,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<MarginWarning>,
 ) -> Result<Vec<f64>> {
     let g = |w: f64| chk.log_mag(w);
     // All-pass: |L| = 1 everywhere (both routes agree).
     let (lo, hi) = crossing_range(fac);
     let probe: Vec<f64> = logspace(lo, hi, 7);
     if probe.iter().all(|&w| g(w).abs() < 1e-10) {
-        warnings.push(
-            "|L(jw)| = 1 at every frequency (an all-pass loop): no isolated gain crossover".into(),
-        );
+        warnings.push(MarginWarning::AllPass);
         return Ok(Vec::new());
     }
     let mut out: Vec<f64> = Vec::new();
@@ -460,9 +542,7 @@ fn gain_crossovers(
     }
     let slope = |a: f64, b: f64| fac.log_mag_slope_bound(a, b);
     if !zeros_bounded(&g, &slope, lo, hi, &fac.axis_roots(), &mut out) {
-        warnings.push(
-            "the gain-crossover search ran out of its evaluation budget (|L(jw)| stays near 1 over a wide band): tangential crossings may be missed".into(),
-        );
+        warnings.push(MarginWarning::GainBudget);
     }
     sort_dedup(&mut out);
     Ok(out)
@@ -479,7 +559,7 @@ fn phase_crossovers_exact(
     fac: &Factored,
     chk: &Checked,
     gain_w: &[f64],
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<MarginWarning>,
 ) -> Result<(Vec<f64>, Option<f64>)> {
     let mut out = Vec::new();
     // w = 0: a finite negative DC gain sits on the negative real axis.
@@ -579,10 +659,11 @@ fn phase_crossovers_exact(
         sort_dedup(&mut out);
         out.truncate(MAX_PHASE_CROSSINGS);
         listed_to = out.last().copied().unwrap_or(reached).min(reached);
-        warnings.push(format!(
-            "phase crossovers are listed up to {listed_to:.6e} rad/s only ({} of them; the dead time makes them dense and the search bound {bound:.4e} rad/s was not reached): the gain margin is the best of those",
-            out.len()
-        ));
+        warnings.push(MarginWarning::PhaseListedTo {
+            listed_to_rad_s: listed_to,
+            count: out.len(),
+            bound_rad_s: bound,
+        });
     } else if out.is_empty() {
         // None below the bound: the first one beyond it (the delay's phase keeps falling, so it exists).
         march(bound, 1e6 * bound, PI / 3.0, &slope, &jumps, &mut |a, b| {

@@ -18,11 +18,13 @@ mod stable_gains;
 pub(crate) use crate::roots1d::{bisect, refine_peak};
 pub use factored::Factored;
 pub(crate) use margins::crossings_on_grid;
-pub use margins::{Crossings, GainCrossing, MAX_PHASE_CROSSINGS, Margins, PhaseCrossing, margins};
+pub use margins::{
+    Crossings, GainCrossing, MAX_PHASE_CROSSINGS, MarginWarning, Margins, PhaseCrossing, margins,
+};
 pub use nyquist::{NyquistStability, nyquist_stability, rhp_zeros_quasi};
 pub use response::{
     Bode, MAX_AUTO_POINTS, Nyquist, auto_grid, bode, default_range, feature_frequencies, freqresp,
     grid_between, logspace, nyquist, plot_range, unwrap_phase,
 };
-pub use sensitivity::{Sensitivity, sensitivity};
-pub use stable_gains::{StableGains, stable_gains};
+pub use sensitivity::{Sensitivity, SensitivityWarning, sensitivity};
+pub use stable_gains::{StableGains, StableGainsWarning, stable_gains};

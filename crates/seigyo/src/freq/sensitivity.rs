@@ -39,8 +39,51 @@ pub struct Sensitivity {
     #[serde(serialize_with = "crate::serde_util::finite_vec")]
     pub t_mag: Vec<f64>,
     /// Notes (an unstable loop makes the peaks meaningless as robustness measures).
-    pub warnings: Vec<String>,
+    pub warnings: Vec<SensitivityWarning>,
 }
+
+/// What [`sensitivity`] says about its peaks; serialised as the sentence of its `Display`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SensitivityWarning {
+    /// Beyond the phase-crossover listing bound the peaks are bounded, not computed.
+    BoundedBeyond {
+        /// The listing bound (rad/s).
+        bound_rad_s: f64,
+        /// The bound `1/(1 - max |L|)` of `|S|` there.
+        s_bound: f64,
+    },
+    /// `1 + L(jw) = 0` on the axis: `|S|` and `|T|` are unbounded.
+    Unbounded {
+        /// Where (rad/s).
+        w_rad_s: f64,
+    },
+    /// The closed loop is unstable.
+    Unstable,
+}
+
+impl core::fmt::Display for SensitivityWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SensitivityWarning::BoundedBeyond {
+                bound_rad_s,
+                s_bound,
+            } => write!(
+                f,
+                "beyond {bound_rad_s:.4e} rad/s the peaks are bounded, not computed: |S| <= {s_bound:.6}"
+            ),
+            SensitivityWarning::Unbounded { w_rad_s } => write!(
+                f,
+                "1 + L(jw) = 0 at w = {w_rad_s:.6e} rad/s (a closed-loop pole on the imaginary axis): |S| and |T| are unbounded"
+            ),
+            SensitivityWarning::Unstable => write!(
+                f,
+                "the closed loop is unstable: Ms and Mt are not robustness margins"
+            ),
+        }
+    }
+}
+
+crate::serde_util::serialize_as_text!(SensitivityWarning);
 
 /// Sensitivity curves on the automatic grid (or `w` if given) and peaks refined on the exact response.
 pub fn sensitivity(l: &Tf, w: Option<&[f64]>) -> Result<Sensitivity> {
@@ -124,10 +167,10 @@ pub fn sensitivity(l: &Tf, w: Option<&[f64]>) -> Result<Sensitivity> {
         }
         if let (Some(bound), Some(g)) = (m.phase_crossover_bound_rad_s, m.max_gain_beyond_bound) {
             if g < 1.0 && 1.0 / (1.0 - g) > ms {
-                warnings.push(format!(
-                    "beyond {bound:.4e} rad/s the peaks are bounded, not computed: |S| <= {:.6}",
-                    1.0 / (1.0 - g)
-                ));
+                warnings.push(SensitivityWarning::BoundedBeyond {
+                    bound_rad_s: bound,
+                    s_bound: 1.0 / (1.0 - g),
+                });
             }
         }
     }
@@ -137,16 +180,14 @@ pub fn sensitivity(l: &Tf, w: Option<&[f64]>) -> Result<Sensitivity> {
         (1.0 + v).norm() <= 1e-12 * (1.0 + v.norm())
     };
     if unbounded(ms_w) || !ms.is_finite() {
-        warnings.push(format!(
-            "1 + L(jw) = 0 at w = {ms_w:.6e} rad/s (a closed-loop pole on the imaginary axis): |S| and |T| are unbounded"
-        ));
+        warnings.push(SensitivityWarning::Unbounded { w_rad_s: ms_w });
         ms = f64::INFINITY;
         mt = f64::INFINITY;
         mt_w = ms_w;
     }
     let stab = nyquist_stability(l)?;
     if !stab.stable {
-        warnings.push("the closed loop is unstable: Ms and Mt are not robustness margins".into());
+        warnings.push(SensitivityWarning::Unstable);
     }
     Ok(Sensitivity {
         ms,

@@ -21,8 +21,35 @@ pub struct StableGains {
     /// magnitude (`None` for a loop with finitely many crossings).
     pub proven_to: [Option<f64>; 2],
     /// Notes.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<StableGainsWarning>,
 }
+
+/// What [`stable_gains`] says about its intervals; serialised as the sentence of its `Display`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StableGainsWarning {
+    /// Boundaries are proven only within `[lo, hi]` (`None`: unbounded on that side).
+    ProvenTo {
+        /// The lower end, `None` for `-inf`.
+        lo: Option<f64>,
+        /// The upper end, `None` for `inf`.
+        hi: Option<f64>,
+    },
+}
+
+impl core::fmt::Display for StableGainsWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            StableGainsWarning::ProvenTo { lo, hi } => write!(
+                f,
+                "boundaries are proven for gains in [{}, {}]; an interval ending there may extend further",
+                lo.map_or("-inf".into(), |x| format!("{x:.6}")),
+                hi.map_or("inf".into(), |x| format!("{x:.6}"))
+            ),
+        }
+    }
+}
+
+crate::serde_util::serialize_as_text!(StableGainsWarning);
 
 /// The stabilising static gains of `g` (strictly proper, or proper). The closed loop `1 + K G` can change
 /// stability only where a root crosses the imaginary axis, that is where `K G(jw) = -1`: at
@@ -97,11 +124,10 @@ pub fn stable_gains(g: &Tf) -> Result<StableGains> {
         }
     }
     if proven_to.iter().any(|x| x.is_some()) {
-        warnings.push(format!(
-            "boundaries are proven for gains in [{}, {}]; an interval ending there may extend further",
-            proven_to[0].map_or("-inf".into(), |x| format!("{x:.6}")),
-            proven_to[1].map_or("inf".into(), |x| format!("{x:.6}"))
-        ));
+        warnings.push(StableGainsWarning::ProvenTo {
+            lo: proven_to[0],
+            hi: proven_to[1],
+        });
     }
     Ok(StableGains {
         intervals,

@@ -1,6 +1,6 @@
 //! Kitamori partial model matching (seed 001 §4.2.1).
 
-use super::{Pid, Structure, Tuning};
+use super::{Pid, Structure, Tuning, TuningWarning};
 use crate::error::{Error, Result};
 use crate::poly::Poly;
 use crate::tf::Tf;
@@ -123,9 +123,7 @@ pub fn kitamori(
     };
     let mut warnings = Vec::new();
     if kp < 0.0 || ki <= 0.0 || kd < 0.0 {
-        warnings.push(format!(
-            "the matched gains are not all positive (kp {kp:.4}, ki {ki:.4}, kd {kd:.4})"
-        ));
+        warnings.push(TuningWarning::NotPositive { kp, ki, kd });
     }
     let pid = Pid::new(kp, ki, kd, 0.0)?;
     let mut t = Tuning::new(

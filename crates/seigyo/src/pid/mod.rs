@@ -332,12 +332,73 @@ pub struct Tuning {
     /// The optimiser's report (optimisation-based tuning).
     pub optimization: Option<Optimization>,
     /// Notes.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<TuningWarning>,
 }
+
+/// What a [`Tuning`] says about itself (rules, Kitamori matching, optimisation, loop shaping);
+/// serialised as the sentence of its `Display`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TuningWarning {
+    /// A warning of the low-order fit the rule was applied to, forwarded.
+    Fit(crate::fit::FitWarning),
+    /// The IMC closed-loop time constant is below the recommended one.
+    LambdaLow {
+        /// The `lambda` used (s).
+        lambda: f64,
+        /// The recommended least value (s).
+        least: f64,
+    },
+    /// Kitamori matching gave gains that are not all positive.
+    NotPositive {
+        /// Proportional gain.
+        kp: f64,
+        /// Integral gain.
+        ki: f64,
+        /// Derivative gain.
+        kd: f64,
+    },
+    /// The optimiser's best compromise misses some specifications.
+    SpecNotMet {
+        /// The names of the constraints missed.
+        failed: Vec<&'static str>,
+    },
+    /// The loop-shaping design's loop has several gain crossovers.
+    SeveralCrossovers {
+        /// How many.
+        count: usize,
+    },
+}
+
+impl core::fmt::Display for TuningWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            TuningWarning::Fit(w) => w.fmt(f),
+            TuningWarning::LambdaLow { lambda, least } => write!(
+                f,
+                "lambda = {lambda} is below the recommended {least} (Rivera et al. 1986: lambda/L > 1.7 for PI, > 0.8 for PID): the loop may be poorly damped"
+            ),
+            TuningWarning::NotPositive { kp, ki, kd } => write!(
+                f,
+                "the matched gains are not all positive (kp {kp:.4}, ki {ki:.4}, kd {kd:.4})"
+            ),
+            TuningWarning::SpecNotMet { failed } => write!(
+                f,
+                "not every specification is met: {} (the optimiser's best compromise is returned)",
+                failed.join(", ")
+            ),
+            TuningWarning::SeveralCrossovers { count } => write!(
+                f,
+                "the loop has {count} gain crossovers: the requested one is not the only one (margins as reported)"
+            ),
+        }
+    }
+}
+
+crate::serde_util::serialize_as_text!(TuningWarning);
 
 impl Tuning {
     /// A tuning of the PID structure from a controller, with no model.
-    pub fn new(pid: Pid, method: String, warnings: Vec<String>) -> Tuning {
+    pub fn new(pid: Pid, method: String, warnings: Vec<TuningWarning>) -> Tuning {
         Tuning {
             standard: pid.standard(),
             pid,
@@ -357,7 +418,7 @@ fn tuning(
     ti: Option<f64>,
     td: f64,
     method: String,
-    warnings: Vec<String>,
+    warnings: Vec<TuningWarning>,
 ) -> Result<Tuning> {
     let pid = Pid::from_standard(StandardForm { k, ti, td, n: None })?;
     Ok(Tuning::new(pid, method, warnings))

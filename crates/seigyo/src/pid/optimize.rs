@@ -11,7 +11,7 @@
 
 use serde::Serialize;
 
-use super::{Form, Pid, Structure, Tuning, loops};
+use super::{Form, Pid, Structure, Tuning, TuningWarning, loops};
 use crate::error::{Error, Result};
 use crate::fit::FitMethod;
 use crate::tf::Tf;
@@ -692,16 +692,13 @@ fn optimize_positive(p: &Problem<'_>) -> Result<Tuning> {
     })?;
     let mut warnings = Vec::new();
     if !report.all_met {
-        let failed: Vec<&str> = report
+        let failed: Vec<&'static str> = report
             .constraints
             .iter()
             .filter(|c| !c.met)
             .map(|c| c.name)
             .collect();
-        warnings.push(format!(
-            "not every specification is met: {} (the optimiser's best compromise is returned)",
-            failed.join(", ")
-        ));
+        warnings.push(TuningWarning::SpecNotMet { failed });
     }
     let mut tu = Tuning::new(
         pid,
@@ -981,10 +978,9 @@ pub fn loopshape(g: &Tf, form: Form, wc: f64, pm_deg: f64, n: Option<f64>) -> Re
     let l = pid.tf()?.mul(g)?;
     let m = crate::freq::margins(&l)?;
     if m.crossings.gain.len() > 1 {
-        warnings.push(format!(
-            "the loop has {} gain crossovers: the requested one is not the only one (margins as reported)",
-            m.crossings.gain.len()
-        ));
+        warnings.push(TuningWarning::SeveralCrossovers {
+            count: m.crossings.gain.len(),
+        });
     }
     let mut t = Tuning::new(
         pid,

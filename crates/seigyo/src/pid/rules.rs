@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::{Form, Pid, Structure, Tuning, tuning};
+use super::{Form, Pid, Structure, Tuning, TuningWarning, tuning};
 use crate::error::{Error, Result};
 use crate::fit::{Fit, FitMethod, LowOrder, ModelKind};
 use crate::tf::Tf;
@@ -287,10 +287,10 @@ fn rule_positive(g: &Tf, rule: Rule, form: Form, fit: FitMethod) -> Result<Tunin
         },
     };
     let (m, fitted) = model_of(g, want, fit)?;
-    let mut warnings = fitted
-        .as_ref()
-        .map(|f| f.warnings.clone())
-        .unwrap_or_default();
+    let mut warnings: Vec<TuningWarning> = fitted
+        .iter()
+        .flat_map(|f| f.warnings.iter().cloned().map(TuningWarning::Fit))
+        .collect();
     let l = m.delay();
     let k = m.gain();
     if k == 0.0 || !k.is_finite() {
@@ -383,9 +383,7 @@ fn rule_positive(g: &Tf, rule: Rule, form: Form, fit: FitMethod) -> Result<Tunin
                 "the IMC closed-loop time constant lambda (for L = 0 give it)",
             )?;
             if lam < least {
-                warnings.push(format!(
-                    "lambda = {lam} is below the recommended {least} (Rivera et al. 1986: lambda/L > 1.7 for PI, > 0.8 for PID): the loop may be poorly damped"
-                ));
+                warnings.push(TuningWarning::LambdaLow { lambda: lam, least });
             }
             match f {
                 Form::Pi => (t / (k * (lam + l)), Some(t), 0.0),
