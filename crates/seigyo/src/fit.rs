@@ -808,4 +808,32 @@ mod tests {
             _ => panic!(),
         }
     }
+
+    /// The half rule says it is an approximation (a variant to match on, the sentence in JSON); the
+    /// sentences are pinned as text: 0.0734 relative RMS prints as 7.3 %.
+    #[test]
+    fn fit_warnings_are_typed_and_keep_their_sentences() {
+        let g = parse("(-0.3*s+1)*exp(-0.1*s)/((2*s+1)*(s+1)*(0.4*s+1)*(0.2*s+1))").unwrap();
+        let f = fit(&g, ModelKind::Foptd, FitMethod::HalfRule).unwrap();
+        assert_eq!(
+            f.warnings.first(),
+            Some(&FitWarning::HalfRule),
+            "{:?}",
+            f.warnings
+        );
+        assert_eq!(
+            serde_json::to_value(&f.warnings[0]).unwrap(),
+            serde_json::json!(
+                "half rule: an approximation made for tuning (Skogestad 2003), not a best fit of the response"
+            )
+        );
+        assert_eq!(
+            FitWarning::PoorFit {
+                kind: ModelKind::Foptd,
+                rms_error: 0.0734
+            }
+            .to_string(),
+            "the Foptd model's step response differs from the plant's by 7.3 % RMS: rules tuned on it may not suit the plant"
+        );
+    }
 }

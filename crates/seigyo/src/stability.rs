@@ -603,4 +603,22 @@ mod tests {
             }
         }
     }
+
+    /// `(s + 1)(s + 2)` has two roots: asking for five says so, with the degree as a field and in the
+    /// sentence.
+    #[test]
+    fn fewer_roots_note_is_typed_and_keeps_its_sentence() {
+        let q = crate::expr::parse("1/(s^2+3*s+2)").unwrap();
+        let r = characteristic_roots(q.den(), 5).unwrap();
+        assert_eq!(r.roots.len(), 2);
+        assert_eq!(r.notes, vec![StabilityNote::FewerRoots { degree: 2 }]);
+        assert_eq!(
+            r.notes[0].to_string(),
+            "a polynomial of degree 2 has only 2 roots"
+        );
+        assert_eq!(
+            StabilityNote::CountOverrides { rhp_roots: 3 }.to_string(),
+            "the argument-principle count finds 3 right-half-plane roots"
+        );
+    }
 }

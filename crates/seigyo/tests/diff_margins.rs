@@ -47,7 +47,7 @@ use common::Rng;
 
 use num_complex::Complex;
 use qd::Quad;
-use seigyo::freq::{MAX_PHASE_CROSSINGS, margins};
+use seigyo::freq::{MAX_PHASE_CROSSINGS, MarginWarning, margins};
 use seigyo::{C64, Poly, Tf};
 
 type Cq = Complex<Quad>;
@@ -268,7 +268,7 @@ fn margins_agree_with_a_dense_scan() {
         let truncated = mg
             .warnings
             .iter()
-            .any(|w| w.contains("phase crossovers are listed up to"));
+            .any(|w| matches!(w, MarginWarning::PhaseListedTo { .. }));
         if tau > 0.0 {
             let feat = lp
                 .zeros
@@ -396,7 +396,11 @@ fn margins_agree_with_a_dense_scan() {
                 ));
             }
         }
-        if mg.warnings.iter().any(|w| w.contains("ill-conditioned")) {
+        if mg
+            .warnings
+            .iter()
+            .any(|w| matches!(w, MarginWarning::IllConditioned { .. }))
+        {
             c.flagged += 1;
         }
         if !fail.is_empty() {

@@ -4,7 +4,7 @@
 #![allow(clippy::type_complexity)]
 
 use seigyo::expr::parse;
-use seigyo::freq::{margins, nyquist_stability, rhp_zeros_quasi, sensitivity};
+use seigyo::freq::{MarginWarning, margins, nyquist_stability, rhp_zeros_quasi, sensitivity};
 use seigyo::{C64, Poly, Tf};
 use std::f64::consts::PI;
 
@@ -281,7 +281,11 @@ fn sampled_path_agrees_with_exact_path() {
     let l = parse("(exp(-s) + 0.5*exp(-2*s))/(s+1)").unwrap();
     let m = margins(&l).unwrap();
     assert_eq!(m.method, "sampled");
-    assert!(m.warnings.iter().any(|w| w.contains("sampling")));
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| matches!(w, MarginWarning::Sampled { .. }))
+    );
     // independent: phase crossover where Im L = 0, Re L < 0, first one.
     let f = |w: f64| {
         let s = C64::new(0.0, w);
@@ -487,7 +491,7 @@ fn controlsystems_jl_18_state_loop_keeps_both_phase_crossovers() {
         // The near-axis resonance of the converted loop (damping 1.7e-8) once cut every march step to
         // 1e-16 of the frequency: 23 s, the gain search out of its budget and the phase march stalled.
         assert!(
-            !m.warnings.iter().any(|w| w.contains("budget")),
+            !m.warnings.contains(&MarginWarning::GainBudget),
             "{name}: {:?}",
             m.warnings
         );
@@ -516,8 +520,13 @@ fn dense_delay_crossings_are_listed_to_an_honest_bound() {
     }
     let last = m.crossings.phase.last().unwrap().w_rad_s;
     assert_eq!(m.phase_crossover_bound_rad_s, Some(last));
+    // the warning carries the listing bound and the count: the closed-form last crossing and the cap
     assert!(
-        m.warnings.iter().any(|w| w.contains("listed up to")),
+        m.warnings.iter().any(|w| matches!(
+            w,
+            MarginWarning::PhaseListedTo { listed_to_rad_s, count: MAX_PHASE_CROSSINGS, .. }
+                if *listed_to_rad_s == last
+        )),
         "{:?}",
         m.warnings
     );
@@ -611,7 +620,9 @@ fn ill_conditioned_crossings_are_flagged() {
     let l = Tf::rational(Poly::constant(1e-16), d).unwrap();
     let m = margins(&l).unwrap();
     assert!(
-        m.warnings.iter().any(|w| w.contains("ill-conditioned")),
+        m.warnings
+            .iter()
+            .any(|w| matches!(w, MarginWarning::IllConditioned { .. })),
         "{:?}",
         m.warnings
     );
@@ -619,7 +630,9 @@ fn ill_conditioned_crossings_are_flagged() {
         margins(&Tf::rational(Poly::constant(4.0), Poly::new([1.0, 4.0, 6.0, 4.0, 1.0])).unwrap())
             .unwrap();
     assert!(
-        !ok.warnings.iter().any(|w| w.contains("ill-conditioned")),
+        !ok.warnings
+            .iter()
+            .any(|w| matches!(w, MarginWarning::IllConditioned { .. })),
         "{:?}",
         ok.warnings
     );

@@ -836,4 +836,43 @@ pub(super) mod tests {
         let e = design(&ap, &bp, &spec(10, 10, [1.0, 1.0])).unwrap_err();
         assert!(matches!(e, Error::Numerical(_)), "{e}");
     }
+
+    /// The sentences of CDM warnings, pinned as text (the JSON carries them); numbers print as before:
+    /// gamma to 6 decimals, the targets by `Display`.
+    #[test]
+    fn cdm_warnings_keep_their_sentences() {
+        assert_eq!(
+            CdmWarning::GammaOutside {
+                index: 2,
+                gamma: 1.5,
+                lo: 2.0,
+                hi: 2.5
+            }
+            .to_string(),
+            "gamma_2 = 1.500000 is outside its target [2, 2.5]"
+        );
+        assert_eq!(
+            CdmWarning::PadeModel {
+                delay_s: 0.2,
+                order: 3
+            }
+            .to_string(),
+            "the delay 0.2 s is replaced by its [3/3] Padé approximant for the design; margins and the step response keep it exact"
+        );
+        assert_eq!(
+            serde_json::to_string(&CdmWarning::Unstable).unwrap(),
+            "\"the closed loop P(s) is NOT stable\""
+        );
+        // plant_polys says which approximant it used, as data
+        let g = crate::expr::parse("exp(-0.2*s)/(s+1)").unwrap();
+        let (_, _, l, note) = plant_polys(&g, 3).unwrap();
+        assert_eq!(l, 0.2);
+        assert_eq!(
+            note,
+            Some(CdmWarning::PadeModel {
+                delay_s: 0.2,
+                order: 3
+            })
+        );
+    }
 }

@@ -543,4 +543,50 @@ mod tests {
             .unwrap();
         assert!((ff0.measured_disturbance.eval_jw(1.3) - want.eval_jw(1.3)).norm() < 1e-14);
     }
+
+    /// IMC on `e^{-s}/(2 s + 1)` (`L = 1`) with `lambda = 0.5 < 1.7 L` (Rivera et al. 1986's PI bound)
+    /// warns with both numbers; a fitted plant forwards the fit's own warning unchanged (same variant,
+    /// same sentence). The sentences are pinned as text.
+    #[test]
+    fn tuning_warnings_are_typed_and_keep_their_sentences() {
+        let t = rule(
+            &parse("exp(-s)/(2*s+1)").unwrap(),
+            Rule::Imc { lambda: Some(0.5) },
+            Form::Pi,
+            crate::fit::FitMethod::HalfRule,
+        )
+        .unwrap();
+        assert_eq!(
+            t.warnings,
+            vec![TuningWarning::LambdaLow {
+                lambda: 0.5,
+                least: 1.7
+            }]
+        );
+        assert_eq!(
+            t.warnings[0].to_string(),
+            "lambda = 0.5 is below the recommended 1.7 (Rivera et al. 1986: lambda/L > 1.7 for PI, > 0.8 for PID): the loop may be poorly damped"
+        );
+        let fitted = rule(
+            &parse("exp(-0.1*s)/((2*s+1)*(s+1))").unwrap(),
+            Rule::Imc { lambda: None },
+            Form::Pi,
+            crate::fit::FitMethod::HalfRule,
+        )
+        .unwrap();
+        let w = TuningWarning::Fit(crate::fit::FitWarning::HalfRule);
+        assert_eq!(fitted.warnings.first(), Some(&w), "{:?}", fitted.warnings);
+        assert_eq!(w.to_string(), crate::fit::FitWarning::HalfRule.to_string());
+        assert_eq!(
+            TuningWarning::SpecNotMet {
+                failed: vec!["overshoot", "settling_time"]
+            }
+            .to_string(),
+            "not every specification is met: overshoot, settling_time (the optimiser's best compromise is returned)"
+        );
+        assert_eq!(
+            serde_json::to_string(&TuningWarning::SeveralCrossovers { count: 3 }).unwrap(),
+            "\"the loop has 3 gain crossovers: the requested one is not the only one (margins as reported)\""
+        );
+    }
 }
