@@ -547,6 +547,15 @@ fn polish_and_merge(p: &Poly, roots: &mut [C64]) {
     }
 }
 
+/// Serialised as its coefficients in descending powers (`[1.0, 3.0, 2.0]` for `s^2 + 3 s + 2`, `[0.0]`
+/// for the zero polynomial), the form of coefficient lists in `results.json` (conventions: coefficient
+/// order); a non-finite coefficient is `null` in JSON.
+impl serde::Serialize for Poly {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> core::result::Result<S::Ok, S::Error> {
+        serde::Serialize::serialize(self.coeffs(), s)
+    }
+}
+
 impl fmt::Display for Poly {
     /// Writes `0.25*s^3 + 1.25*s^2 + s`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -568,6 +568,14 @@ impl core::ops::Neg for Tf {
     }
 }
 
+/// Serialised as its expression (its `Display` form, which [`crate::expr::parse`] reads back), as
+/// `results.json` writes plants and controllers.
+impl serde::Serialize for Tf {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> core::result::Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 impl fmt::Display for Tf {
     /// An expression the parser reads back: `(2.125*s + 3.15)/(0.25*s^3 + 1.25*s^2 + s)`,
     /// `exp(-0.1*s)/(0.1*s + 1)`, or with internal delays `(num)/((s + 1) + (2)*exp(-0.1*s))`.
