@@ -293,10 +293,112 @@ pub struct SmithVerdict {
     /// The frequency (rad/s) of that crossing.
     pub delay_margin_rad_s: Option<f64>,
     /// The verdict in words.
-    pub reason: String,
+    pub reason: SmithStability,
     /// Notes.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<SmithWarning>,
 }
+
+/// The stability verdict of a Smith predictor loop, in words (serialised as its sentence).
+#[derive(Clone, Debug, PartialEq)]
+pub enum SmithStability {
+    /// The plant's integrator is a hidden mode: not asymptotically stable whatever the controller.
+    HiddenIntegrator,
+    /// An unstable plant pole is a hidden mode: not stable whatever the controller.
+    HiddenUnstablePole {
+        /// The pole.
+        pole: crate::linalg::C64,
+    },
+    /// A characteristic root in the closed right half-plane.
+    Unstable {
+        /// The rightmost root's real part (1/s).
+        spectral_abscissa: f64,
+    },
+    /// Every root (hidden modes included) in the open left half-plane.
+    Stable {
+        /// The largest real part over the roots and the hidden poles (1/s).
+        spectral_abscissa: f64,
+    },
+}
+
+impl core::fmt::Display for SmithStability {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SmithStability::HiddenIntegrator => f.write_str("NOT asymptotically stable: the plant pole at 0 (an integrator) is a hidden mode of the Smith predictor (a root of the characteristic equation whatever the controller); an input-disturbance step leaves a non-decaying error"),
+            SmithStability::HiddenUnstablePole { pole } => write!(
+                f,
+                "NOT stable: the unstable plant pole {} is a hidden mode of the Smith predictor (a root of the characteristic equation whatever the controller)",
+                show(*pole)
+            ),
+            SmithStability::Unstable { spectral_abscissa } => write!(
+                f,
+                "NOT stable: rightmost characteristic root at Re s = {spectral_abscissa:.6} 1/s"
+            ),
+            SmithStability::Stable { spectral_abscissa } => write!(
+                f,
+                "stable: rightmost characteristic root at Re s = {spectral_abscissa:.6} 1/s"
+            ),
+        }
+    }
+}
+
+/// What limits a Smith predictor's delay margin or mismatch analysis (serialised as its sentence).
+#[derive(Clone, Debug, PartialEq)]
+pub enum SmithWarning {
+    /// `|B/A|` is large at the top of the frequency grid: crossings beyond it may exist.
+    HighFrequencyGain {
+        /// `|B/A|` there.
+        ratio: f64,
+        /// The top of the grid (rad/s).
+        w_rad_s: f64,
+    },
+    /// `|T0| >= 1/2` up to the top of the grid: the seed 002 bound does not exist.
+    NoMismatchBound,
+    /// The seed 002 bound is derived for `H = 1`; with a filter only the exact range applies.
+    BoundNeedsPlainPredictor,
+}
+
+impl core::fmt::Display for SmithWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SmithWarning::HighFrequencyGain { ratio, w_rad_s } => write!(
+                f,
+                "|B/A| = {ratio:.3} at {w_rad_s:.3e} rad/s: the loop's high-frequency gain is large, crossings beyond the grid may exist"
+            ),
+            SmithWarning::NoMismatchBound => {
+                f.write_str("|T0| >= 1/2 up to the top of the grid: no mismatch bound")
+            }
+            SmithWarning::BoundNeedsPlainPredictor => f.write_str("the bound of seed 002 eqs. 22–24 is derived for the plain predictor (H = 1); with a filter only the exact range applies"),
+        }
+    }
+}
+
+/// Why a part of a [`SmithAnalysis`] is missing (serialised as its sentence).
+#[derive(Clone, Debug, PartialEq)]
+pub enum SmithNote {
+    /// [`mismatch`] found no stable mismatch range.
+    NoMismatchRange {
+        /// Why (the core's message).
+        why: String,
+    },
+    /// The loop is not stable: no step responses.
+    NoSteps {
+        /// The verdict.
+        verdict: SmithStability,
+    },
+}
+
+impl core::fmt::Display for SmithNote {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SmithNote::NoMismatchRange { why } => write!(f, "no mismatch range: {why}"),
+            SmithNote::NoSteps { verdict } => {
+                write!(f, "no step responses: the closed loop is {verdict}")
+            }
+        }
+    }
+}
+
+crate::serde_util::serialize_as_text!(SmithStability, SmithWarning, SmithNote);
 
 /// The stability verdict of `sp` around the plant `p` (rational times one delay) from one computation:
 /// the rightmost roots of the exact characteristic quasi-polynomial `X = A + B e^{-tau s}` of the loop and
@@ -327,23 +429,16 @@ pub fn verdict(p: &Tf, sp: &SmithPredictor) -> Result<SmithVerdict> {
     let mut warnings = Vec::new();
     let reason = if let Some(z) = hidden_bad.first() {
         if z.norm() <= 1e-12 {
-            "NOT asymptotically stable: the plant pole at 0 (an integrator) is a hidden mode of the Smith predictor (a root of the characteristic equation whatever the controller); an input-disturbance step leaves a non-decaying error".to_string()
+            SmithStability::HiddenIntegrator
         } else {
-            format!(
-                "NOT stable: the unstable plant pole {} is a hidden mode of the Smith predictor (a root of the characteristic equation whatever the controller)",
-                show(*z)
-            )
+            SmithStability::HiddenUnstablePole { pole: *z }
         }
     } else if !roots.stable {
-        format!(
-            "NOT stable: rightmost characteristic root at Re s = {:.6} 1/s",
-            roots.spectral_abscissa
-        )
+        SmithStability::Unstable {
+            spectral_abscissa: roots.spectral_abscissa,
+        }
     } else {
-        format!(
-            "stable: rightmost characteristic root at Re s = {:.6} 1/s",
-            spectral_abscissa
-        )
+        SmithStability::Stable { spectral_abscissa }
     };
     let (delay_margin_s, delay_margin_rad_s) = if stable {
         let (f_lo, f_hi) = feature_band(sp)?;
@@ -441,7 +536,7 @@ pub struct MismatchAnalysis {
     /// `beta`.
     pub bound_beta: Option<f64>,
     /// Notes.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<SmithWarning>,
 }
 
 /// A root for messages: `1.5`, `-0.5 + 2j`.
@@ -485,7 +580,7 @@ fn crossing_delays(
     lm: f64,
     f_lo: f64,
     f_hi: f64,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<SmithWarning>,
 ) -> ((f64, Option<f64>), (f64, Option<f64>)) {
     let mut w = crate::freq::logspace(f_lo, f_hi, 4000);
     if lm > 0.0 {
@@ -507,9 +602,10 @@ fn crossing_delays(
     }
     let top = b.eval_jw(f_hi).norm() / a.eval_jw(f_hi).norm();
     if top > 0.5 {
-        warnings.push(format!(
-            "|B/A| = {top:.3} at {f_hi:.3e} rad/s: the loop's high-frequency gain is large, crossings beyond the grid may exist"
-        ));
+        warnings.push(SmithWarning::HighFrequencyGain {
+            ratio: top,
+            w_rad_s: f_hi,
+        });
     }
     let period = 2.0 * core::f64::consts::PI;
     let (mut above, mut below): ((f64, Option<f64>), (f64, Option<f64>)) =
@@ -578,7 +674,7 @@ pub fn mismatch(sp: &SmithPredictor) -> Result<MismatchAnalysis> {
     let (bound, w0, beta) = match (0..grid.len()).rev().find(|&i| mag[i] >= 0.5) {
         None => (Some(f64::INFINITY), None, None),
         Some(i) if i + 1 == grid.len() => {
-            warnings.push("|T0| >= 1/2 up to the top of the grid: no mismatch bound".into());
+            warnings.push(SmithWarning::NoMismatchBound);
             (None, None, None)
         }
         Some(i) => {
@@ -607,7 +703,7 @@ pub fn mismatch(sp: &SmithPredictor) -> Result<MismatchAnalysis> {
         .map(|(n, d, _)| n.degree() != 0 || d.degree() != 0 || n.leading() != d.leading())
         .unwrap_or(true)
     {
-        warnings.push("the bound of seed 002 eqs. 22–24 is derived for the plain predictor (H = 1); with a filter only the exact range applies".into());
+        warnings.push(SmithWarning::BoundNeedsPlainPredictor);
     }
     Ok(MismatchAnalysis {
         delay_mismatch_range_s: [below.0, above.0],
@@ -636,7 +732,7 @@ pub struct SmithAnalysis {
     /// Control signal of the reference step.
     pub control: Option<Vec<f64>>,
     /// Why a part is missing.
-    pub notes: Vec<String>,
+    pub notes: Vec<SmithNote>,
 }
 
 /// Analyses the Smith predictor `sp` around the plant `p`: the [`verdict`] first; the mismatch range,
@@ -653,7 +749,7 @@ pub fn analyze(
     let mismatch = match mismatch(sp) {
         Ok(m) => Some(m),
         Err(Error::Unsupported(why)) => {
-            notes.push(format!("no mismatch range: {why}"));
+            notes.push(SmithNote::NoMismatchRange { why });
             None
         }
         Err(e) => return Err(e),
@@ -688,10 +784,9 @@ pub fn analyze(
         };
         (Some(step), Some(disturbance_step), control)
     } else {
-        notes.push(format!(
-            "no step responses: the closed loop is {}",
-            verdict.reason
-        ));
+        notes.push(SmithNote::NoSteps {
+            verdict: verdict.reason.clone(),
+        });
         (None, None, None)
     };
     Ok(SmithAnalysis {

@@ -272,3 +272,69 @@ fn delay_margin_of_the_actual_loop() {
     };
     assert!(st(1.2 + 0.999 * dm) && !st(1.2 + 1.001 * dm), "{dm}");
 }
+
+/// Issue 14: the verdict, notes and warnings are typed, and serialise as the same sentences as before.
+/// Independent truth: the hidden modes of `hidden_modes_decide_the_verdict` (`s = 1` for `e^{-s}/(s - 1)`,
+/// `s = 0` for `e^{-s}/s`) and, for the stable `pi_loop(2)` (perfect model: `Dc Dm + Nc Nm =
+/// s (s + 1) + 2 (s + 1) = (s + 1)(s + 2)`, hidden pole -1), the abscissa -1 to 1e-9; with a filter
+/// `H != 1` the seed 002 bound does not apply (its derivation assumes H = 1).
+#[test]
+fn verdict_and_notes_are_typed() {
+    let g = parse("exp(-s)/(s-1)").unwrap();
+    let sp = SmithPredictor::new(parse("2").unwrap(), &g).unwrap();
+    let a = analyze(&g, &sp, &crate::time::StepOptions::default(), 300).unwrap();
+    match a.verdict.reason {
+        SmithStability::HiddenUnstablePole { pole } => {
+            assert!((pole.re - 1.0).abs() < 1e-12 && pole.im == 0.0, "{pole}")
+        }
+        ref r => panic!("{r:?}"),
+    }
+    assert!(
+        a.notes
+            .iter()
+            .any(|n| matches!(n, SmithNote::NoMismatchRange { .. }))
+    );
+    assert!(a.notes.iter().any(|n| matches!(
+        n,
+        SmithNote::NoSteps {
+            verdict: SmithStability::HiddenUnstablePole { .. }
+        }
+    )));
+    // the JSON text is the sentence
+    let j = serde_json::to_value(&a.notes).unwrap();
+    assert_eq!(
+        j[1].as_str().unwrap(),
+        "no step responses: the closed loop is NOT stable: the unstable plant pole 1 is a hidden mode of the Smith predictor (a root of the characteristic equation whatever the controller)"
+    );
+    let g = parse("exp(-s)/s").unwrap();
+    let sp = SmithPredictor::new(parse("1").unwrap(), &g).unwrap();
+    assert_eq!(
+        verdict(&g, &sp).unwrap().reason,
+        SmithStability::HiddenIntegrator
+    );
+
+    let (g, sp) = pi_loop(2.0);
+    match verdict(&g, &sp).unwrap().reason {
+        SmithStability::Stable { spectral_abscissa } => {
+            assert!(
+                (spectral_abscissa + 1.0).abs() < 1e-9,
+                "{spectral_abscissa}"
+            )
+        }
+        r => panic!("{r:?}"),
+    }
+    // the filter of `filtered_predictor` (its nominal loop is stable there)
+    let f = pi_loop(1.0)
+        .1
+        .with_filter(parse("0.8/(0.5*s+1)").unwrap())
+        .unwrap();
+    let m = mismatch(&f).unwrap();
+    assert!(
+        m.warnings.contains(&SmithWarning::BoundNeedsPlainPredictor),
+        "{m:?}"
+    );
+    assert_eq!(
+        serde_json::to_value(&m.warnings).unwrap()[m.warnings.len() - 1],
+        "the bound of seed 002 eqs. 22–24 is derived for the plain predictor (H = 1); with a filter only the exact range applies"
+    );
+}
