@@ -5,4 +5,6 @@
 
 pub mod codegen;
 pub mod design;
+mod figures;
+mod page;
 pub mod text;

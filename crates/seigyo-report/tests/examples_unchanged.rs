@@ -3,6 +3,7 @@
 //! layer of issue 14 moved the methods into the core) — numbers to 1e-12 (relative, absolute below 1),
 //! everything else exactly. A deliberate change of results re-records them with `SEIGYO_BLESS=1` and says
 //! why in its commit.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use serde_json::Value;
 use std::path::Path;

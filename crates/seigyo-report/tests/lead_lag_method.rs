@@ -1,6 +1,7 @@
 //! A method added to the core alone (issue 14: "adding a method is one variant + one constructor"): the
 //! lead-lag design (`seigyo::design::Method::LeadLag`, `seigyo::leadlag`) runs from a design file and shows in
 //! `results.json` and the report with no code of its own in this crate.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 #[test]
 fn lead_lag_runs_from_a_design_file() {

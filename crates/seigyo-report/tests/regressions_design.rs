@@ -1,6 +1,7 @@
 //! Issue 13 regressions of design files: the closed-loop roots are those of the characteristic
 //! (quasi-)polynomial `Ac Ap + Bc Bp e^{-Ls}` (item 4), and a Smith predictor's verdict includes its hidden
 //! modes, with the delay margin of the loop as it is (items 8 and 15).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use serde_json::Value;
 

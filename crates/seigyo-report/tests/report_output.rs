@@ -3,6 +3,7 @@
 //! coefficients, its syntax, its transfer function), and the design-file schema errors.
 //!
 //! Errors are read through `Debug` only, so these tests do not depend on the error type's shape.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use seigyo_report::{codegen, design};
 
