@@ -23,13 +23,19 @@
 //! ```
 
 mod buffer;
+mod extras;
+mod make;
 mod method;
 pub(crate) mod names;
+mod schema;
 
+pub use extras::Extras;
+pub use make::rounded_poly;
 pub use method::{
-    CdmParams, Context, Extras, LeadLagParams, Method, MethodKind, PidParams, PolePlacementParams,
-    Schema, SmithParams, TuneParams, TuneRule, rounded_poly, schema,
+    CdmParams, Context, LeadLagParams, Method, MethodKind, PidParams, PolePlacementParams,
+    SmithParams, TuneParams, TuneRule,
 };
+pub use schema::{Schema, schema};
 pub use names::{Choice, Named, StructureKind};
 
 use serde::Serialize;
