@@ -5,6 +5,7 @@
 use serde::Serialize;
 use serde_json::{Value, json};
 
+use seigyo::design::Extras;
 use seigyo::{Poly, Tf};
 use seigyo_report::design::{AnalysisSpec, DesignSpec, Designed, File, PlantSpec, PlotSpec};
 
@@ -305,36 +306,44 @@ pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
         .next()
         .ok_or_else(|| Failure::Compute("no design".into()))?;
     let mut doc = doc.clone();
-    let jd = &d.json["design"];
-    let mut notes: Vec<String> = jd["warnings"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|x| x.as_str().map(String::from))
-                .collect()
-        })
-        .unwrap_or_default();
-    // read the controller back
-    match doc.method.as_str() {
-        "cdm" => {
-            doc.cdm.ac = floats(&jd["ac"]);
-            doc.cdm.bc = floats(&jd["bc"]);
+    // the method's notes (a tuning rule's, CDM's), then the figures'
+    let mut notes: Vec<String> = match &d.design {
+        Extras::Tune { warnings, .. } => warnings.iter().map(|w| w.to_string()).collect(),
+        Extras::Cdm { warnings, .. } => warnings.iter().map(|w| w.to_string()).collect(),
+        _ => vec![],
+    };
+    // read the controller back (typed: the design's extras, no text round trip)
+    match (&d.design, doc.method.as_str()) {
+        (Extras::Cdm { ac, bc, .. }, "cdm") => {
+            doc.cdm.ac = ac.coeffs().to_vec();
+            doc.cdm.bc = bc.coeffs().to_vec();
         }
-        "pid" if solve => {
-            doc.pid.kp = num(&jd["kp"]).unwrap_or(0.0);
-            doc.pid.ki = num(&jd["ki"]).unwrap_or(0.0);
-            doc.pid.kd = num(&jd["kd"]).unwrap_or(0.0);
-            doc.pid.tf = num(&jd["tf"]).unwrap_or(0.0);
-            if let Some(s) = jd["structure"].as_str() {
-                doc.pid.structure = s.to_string();
-            }
-            if let Some(m) = jd["method"].as_str() {
-                notes.insert(0, m.to_string());
-            }
+        (
+            Extras::Pid {
+                kp, ki, kd, tf, structure,
+            },
+            "pid",
+        ) if solve => {
+            (doc.pid.kp, doc.pid.ki, doc.pid.kd, doc.pid.tf) = (*kp, *ki, *kd, *tf);
+            doc.pid.structure = structure.to_string();
         }
-        "smith" if solve => {
-            let c = jd["primary"].as_str().unwrap_or("");
-            let t = seigyo::expr::parse(c).map_err(|e| Failure::Compute(e.to_string()))?;
+        (
+            Extras::Tune {
+                kp,
+                ki,
+                kd,
+                tf,
+                structure,
+                method,
+                ..
+            },
+            "pid",
+        ) if solve => {
+            (doc.pid.kp, doc.pid.ki, doc.pid.kd, doc.pid.tf) = (*kp, *ki, *kd, *tf);
+            doc.pid.structure = structure.to_string();
+            notes.insert(0, method.clone());
+        }
+        (Extras::Smith { primary: t, .. }, "smith") if solve => {
             match (t.num().as_poly(), t.den().as_poly()) {
                 (Some(n), Some(den))
                     if n.degree() <= 1 && den.degree() == 1 && den.coeff(0) == 0.0 =>
@@ -353,34 +362,38 @@ pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
         _ => {}
     }
     let figures = figures(&d, &step, &mut notes).map_err(|e| Failure::Compute(e.to_string()))?;
-    let (gamma, tau) = if doc.method == "cdm" {
-        (floats(&jd["gamma"]), num(&jd["tau"]))
-    } else {
-        match d.reference.den().as_poly() {
+    let (gamma, tau) = match &d.design {
+        Extras::Cdm { gamma, tau, .. } if doc.method == "cdm" => {
+            // as the JSON list read before: non-finite entries (null) left out
+            let g = gamma.iter().copied().filter(|x| x.is_finite()).collect();
+            (g, Some(*tau).filter(|t| t.is_finite()))
+        }
+        _ => match d.lp.reference.den().as_poly() {
             Some(p) => match seigyo::cdm::analyze(&p) {
                 Ok(a) => (a.gamma, Some(a.tau).filter(|t| t.is_finite())),
                 Err(_) => (vec![], None),
             },
             None => (vec![], None),
-        }
+        },
     };
-    let j = &d.json;
+    let a = &d.analysis;
+    let st = |f: fn(&seigyo::time::StepInfo) -> Option<f64>| a.step.as_ref().and_then(f);
     let metrics = json!({
-        "stable": j["closed_loop_stable"],
-        "gain_margin_db": j["gain_margin_db"], "phase_margin_deg": j["phase_margin_deg"],
-        "delay_margin_s": j["delay_margin_s"],
-        "overshoot_pct": j["step"]["overshoot_pct"], "undershoot_pct": j["step"]["undershoot_pct"],
-        "rise_time": j["step"]["rise_time"], "settling_time": j["step"]["settling_time"],
-        "peak_time": j["step"]["peak_time"], "steady_state": j["step"]["steady_state"],
-        "iae": j["step"]["iae"],
+        "stable": a.closed_loop_stable,
+        "gain_margin_db": a.gain_margin_db, "phase_margin_deg": a.phase_margin_deg,
+        "delay_margin_s": a.delay_margin_s,
+        "overshoot_pct": st(|s| s.overshoot_pct), "undershoot_pct": st(|s| s.undershoot_pct),
+        "rise_time": st(|s| s.rise_time), "settling_time": st(|s| s.settling_time),
+        "peak_time": st(|s| s.peak_time), "steady_state": st(|s| s.steady_state),
+        "iae": st(|s| s.iae),
         "gamma": gamma, "tau": tau,
-        "spectral_abscissa": j["spectral_abscissa"],
-        "spec": j["spec"],
-        "design": jd,
+        "spectral_abscissa": a.spectral_abscissa,
+        "spec": a.spec,
+        "design": d.design,
     });
     let parameters = parameters(&doc, &metrics);
     Ok(Evaluation {
-        controller: j["controller"].as_str().unwrap_or("").to_string(),
+        controller: d.controller.clone(),
         doc,
         parameters,
         metrics,
@@ -578,15 +591,14 @@ fn figures(
 ) -> Result<Figures, seigyo::Error> {
     // coefficient diagram: the CDM design's P, else the closed loop's characteristic polynomial; with a
     // dead time, that of the loop's Padé [2/2] model (said so)
-    let (coeffs, title) = match d.json["design"]["diagram_coeffs"].as_array() {
-        Some(_) => (
-            Some(floats(&d.json["design"]["diagram_coeffs"])),
-            "Coefficient diagram",
-        ),
-        None => match d.reference.den().as_poly() {
+    let (coeffs, title) = match &d.design {
+        Extras::Cdm { diagram_coeffs, .. } => {
+            (Some(diagram_coeffs.coeffs().to_vec()), "Coefficient diagram")
+        }
+        _ => match d.lp.reference.den().as_poly() {
             Some(p) => (Some(p.coeffs().to_vec()), "Coefficient diagram"),
             None => {
-                let m = seigyo::approx::pade(&d.reference, 2, None)
+                let m = seigyo::approx::pade(&d.lp.reference, 2, None)
                     .ok()
                     .and_then(|m| m.model.den().as_poly());
                 if m.is_some() {
@@ -612,25 +624,25 @@ fn figures(
     };
     // steps: reference above, input disturbance below, on one horizon; an unstable loop is shown until
     // it has grown e^5-fold past its longest delay
-    let a = match seigyo::time::step_analysis(&d.reference, None, 400, step) {
+    let a = match seigyo::time::step_analysis(&d.lp.reference, None, 400, step) {
         Ok(a) => a,
         Err(_) => {
-            let sigma = d.json["spectral_abscissa"]
-                .as_f64()
+            let sigma = Some(d.analysis.spectral_abscissa)
+                .filter(|x| x.is_finite())
                 .unwrap_or(1.0)
                 .max(1e-6);
-            let delay = d.reference.delays().into_iter().fold(0.0f64, f64::max);
+            let delay = d.lp.reference.delays().into_iter().fold(0.0f64, f64::max);
             let h = 5.0 / sigma + delay;
             notes.push(format!(
                 "the closed loop is unstable (rightmost root {} 1/s): the steps are shown for {} s",
                 seigyo_report::text::fmt(sigma),
                 seigyo_report::text::fmt(h)
             ));
-            seigyo::time::step_analysis(&d.reference, Some(h), 400, step)?
+            seigyo::time::step_analysis(&d.lp.reference, Some(h), 400, step)?
         }
     };
     let h = a.response.horizon_s;
-    let dist = seigyo::time::step(&d.disturbance, h, 400)?;
+    let dist = seigyo::time::step(&d.lp.disturbance, h, 400)?;
     let mut markers = Vec::new();
     if let (Some(p), Some(tp)) = (a.info.peak, a.info.peak_time) {
         markers.push(seigyo_plot::Marker {
@@ -667,10 +679,10 @@ fn figures(
     });
     sf.size = (640, 720);
     // Bode with margins
-    let (lo, hi) = seigyo::freq::plot_range(&d.open_loop);
-    let w = seigyo::freq::grid_between(&d.open_loop, lo, hi);
-    let b = seigyo::freq::bode(&d.open_loop, &w)?;
-    let marks = seigyo_report::design::bode_marks(&d.open_loop, 1.0)?;
+    let (lo, hi) = seigyo::freq::plot_range(&d.lp.open_loop);
+    let w = seigyo::freq::grid_between(&d.lp.open_loop, lo, hi);
+    let b = seigyo::freq::bode(&d.lp.open_loop, &w)?;
+    let marks = seigyo_report::design::bode_marks(&d.lp.open_loop, 1.0)?;
     let mut bf = seigyo_plot::bode_figure(
         "Loop L = C G (Bode, margins marked)",
         &[seigyo_plot::BodeSeries {
@@ -684,10 +696,10 @@ fn figures(
     );
     bf.size = (640, 720);
     // roots
-    let r = seigyo::stability::characteristic_roots(d.reference.den(), 12)?;
+    let r = seigyo::stability::characteristic_roots(d.lp.reference.den(), 12)?;
     let mut poles: Vec<(f64, f64)> = r.roots.iter().map(|z| (z.re, z.im)).collect();
     // a Smith predictor's hidden plant poles are characteristic roots too
-    if let Some(sp) = &d.smith {
+    if let Some(sp) = &d.lp.smith {
         if let Ok(v) = seigyo::smith::verdict(&d.plant, sp) {
             poles.extend(v.hidden_poles.iter().map(|z| (z.re, z.im)));
         }
@@ -737,7 +749,7 @@ pub fn runtime_code(doc: &Doc, ts: f64, algorithm: &str) -> Result<String, Failu
             .map_err(|e| Failure::Compute(e.to_string()))?;
         return Ok(out.snippet);
     }
-    let c: Tf = d.controller.ok_or_else(|| {
+    let c: Tf = d.lp.controller.ok_or_else(|| {
         Failure::Compute("a Smith predictor has no single rational controller to export".into())
     })?;
     let h = seigyo::discrete::c2d(&c, ts, seigyo::discrete::Method::Tustin, Default::default())
