@@ -394,9 +394,10 @@ pub enum Cmd {
         #[arg(short = 'o', long = "out")]
         out: std::path::PathBuf,
     },
-    /// Any design method of the core by its name, with the parameters of a design file's `[[design]]`
-    /// table as KEY=VALUE (docs/design-files.md): the controller, its loop and the analysis (delays exact),
-    /// as one entry of a design file's results.json.
+    /// Any design method by name, its keys as KEY=VALUE: `method lead-lag --plant EXPR wc_rad_s=2 pm_deg=45`
+    ///
+    /// The keys are those of a design file's `[[design]]` table (docs/design-files.md); the answer is the
+    /// controller, its loop and the analysis (delays exact), as one entry of a design file's results.json.
     Method {
         /// The method.
         #[arg(value_parser = crate::args::values::core_names::<seigyo::design::MethodKind>())]

@@ -496,4 +496,3 @@ pub fn evaluate(
     }
     Ok((g, designs, ctx.step))
 }
-

@@ -650,4 +650,3 @@ pub fn bode_marks(l: &Tf, k: f64) -> Result<seigyo_plot::BodeMarks, seigyo::Erro
     }
     Ok(marks)
 }
-

@@ -237,11 +237,13 @@ pub fn to_file(d: &Doc, solve: bool) -> Result<File, Vec<FieldError>> {
                 imc_lambda: solve.then_some(s.lambda),
             })
         }
+        // a method without a card of its own: its parameters as the core reads them from a design file
+        // (`method = NAME` beside the keys); the core names an unknown key or a wrong value
         other => {
-            return Err(vec![FieldError::new(
-                "method",
-                format!("the studio does not edit '{other}' designs"),
-            )]);
+            let mut m = d.params.clone();
+            m.insert("method".into(), Value::String(other.name().into()));
+            serde_json::from_value::<Method>(Value::Object(m))
+                .map_err(|x| vec![FieldError::new("params", x.to_string())])?
         }
     };
     let ds = DesignSpec {
@@ -320,7 +322,11 @@ pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
         }
         (
             Extras::Pid {
-                kp, ki, kd, tf, structure,
+                kp,
+                ki,
+                kd,
+                tf,
+                structure,
             },
             "pid",
         ) if solve => {
@@ -518,7 +524,14 @@ fn parameters(d: &Doc, m: &Value) -> Vec<Param> {
                 "target",
             ));
         }
-        _ => {}
+        // a method on the generic card: its numeric keys (their names are the core's parameter keys)
+        _ => {
+            for (k, v) in &d.params {
+                if let Some(x) = v.as_f64() {
+                    out.push(p(format!("params.{k}"), k.clone(), x, "target"));
+                }
+            }
+        }
     }
     out
 }
@@ -565,6 +578,14 @@ pub fn set_param(d: &mut Doc, key: &str, value: f64) -> Result<(), FieldError> {
         ["smith", "kp"] => d.smith.kp = value,
         ["smith", "ki"] => d.smith.ki = value,
         ["smith", "lambda"] => d.smith.lambda = value,
+        ["params", k] => match d.params.get_mut(*k) {
+            Some(x) if x.is_number() => {
+                *x = serde_json::Number::from_f64(value)
+                    .map(Value::Number)
+                    .ok_or_else(|| FieldError::new(key, "not a finite number"))?;
+            }
+            _ => return Err(FieldError::new(key, "unknown parameter")),
+        },
         _ => return Err(FieldError::new(key, "unknown parameter")),
     }
     Ok(())
@@ -592,9 +613,10 @@ fn figures(
     // coefficient diagram: the CDM design's P, else the closed loop's characteristic polynomial; with a
     // dead time, that of the loop's Padé [2/2] model (said so)
     let (coeffs, title) = match &d.design {
-        Extras::Cdm { diagram_coeffs, .. } => {
-            (Some(diagram_coeffs.coeffs().to_vec()), "Coefficient diagram")
-        }
+        Extras::Cdm { diagram_coeffs, .. } => (
+            Some(diagram_coeffs.coeffs().to_vec()),
+            "Coefficient diagram",
+        ),
         _ => match d.lp.reference.den().as_poly() {
             Some(p) => (Some(p.coeffs().to_vec()), "Coefficient diagram"),
             None => {

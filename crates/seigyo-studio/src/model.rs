@@ -11,8 +11,14 @@ pub struct Doc {
     pub name: String,
     /// The plant.
     pub plant: PlantDoc,
-    /// `cdm`, `pid`, `pole-placement` or `smith`.
+    /// The design method: `cdm`, `pid`, `pole-placement` and `smith` have their own cards (and the
+    /// sections below); any other name of the core's method table (`lead-lag`, ...) is edited on a card
+    /// the page builds from the method's parameter schema, its values in [`Doc::params`].
     pub method: String,
+    /// The parameters of a method without its own card: the keys of the core's parameter struct (what a
+    /// design file's `[[design]]` table holds beside `method`), read by the core's `Deserialize` (unknown
+    /// keys and wrong types are refused, naming the key).
+    pub params: serde_json::Map<String, serde_json::Value>,
     /// Coefficient diagram method.
     pub cdm: CdmDoc,
     /// PID (a rule or given gains).
@@ -40,6 +46,7 @@ impl Default for Doc {
             pid: PidDoc::default(),
             pole_placement: PoleDoc::default(),
             smith: SmithDoc::default(),
+            params: serde_json::Map::new(),
             settling_band: 0.02,
             spec: seigyo::pid::Spec::default(),
         }
@@ -404,13 +411,23 @@ pub fn validate(d: &Doc) -> Vec<FieldError> {
                 ));
             }
         }
+        // the method's own keys are checked by the core when the design is built (`to_file`)
+        other
+            if seigyo::design::MethodKind::parse(other).is_ok() && !DEDICATED.contains(&other) => {}
         other => e.push(FieldError::new(
             "method",
-            format!("cdm, pid, pole-placement or smith, not '{other}'"),
+            match seigyo::design::MethodKind::parse(other) {
+                Ok(_) => format!("'{other}' is edited as 'pid' in the studio"),
+                Err(x) => x.to_string(),
+            },
         )),
     }
     e
 }
+
+/// The core's methods that have a card of their own (and a section of [`Doc`]); `tune` is the `pid` card's
+/// "calculation optimize". Every other core method gets the generic card.
+pub const DEDICATED: [&str; 5] = ["cdm", "pid", "tune", "pole-placement", "smith"];
 
 /// The PID rules "calculation optimize" can run: the core's table without `loopshape` (it needs a
 /// crossover and a phase margin the screen does not ask for).

@@ -589,3 +589,77 @@ fn schema_lists_the_core_tables() {
     assert!(!names("studio_rules").contains(&"loopshape".to_string()));
     drop((running, dir));
 }
+
+/// A core method without a card of its own (lead-lag) is designed through the document's `params`, read by
+/// the core's own `Deserialize`: the result is the core's design to the last bit (`seigyo::design::design`
+/// on the same method), its numeric keys are design-screen parameters, and a wrong key or value is named.
+#[test]
+fn a_method_without_its_own_card_is_designed_from_its_params() {
+    let (running, c, dir) = studio(Duration::from_secs(30));
+    let sc = c.get("/api/schema").json();
+    // the page builds the card from this schema: the keys with their descriptions
+    let props = &sc["params"]["lead-lag"]["properties"];
+    assert!(
+        props["wc_rad_s"]["description"]
+            .as_str()
+            .is_some_and(|d| d.contains("crossover")),
+        "{props}"
+    );
+    let mut doc = c.get("/api/default").json();
+    doc["plant"] = json!({"mode": "expr", "expr": "exp(-0.1*s)/(s*(s+1))"});
+    doc["method"] = json!("lead-lag");
+    doc["params"] = json!({"wc_rad_s": 2.0, "pm_deg": 45.0});
+    let ev = c.send("POST", "/api/evaluate", &json!({"doc": doc}));
+    assert_eq!(ev.status, 200, "{}", ev.body);
+    let ev = ev.json();
+    // the core, called directly on the same method
+    let g = seigyo::expr::parse("exp(-0.1*s)/(s*(s+1))").unwrap();
+    let m: seigyo::design::Method =
+        serde_json::from_value(json!({"method": "lead-lag", "wc_rad_s": 2.0, "pm_deg": 45.0}))
+            .unwrap();
+    let d = m.design("d", &seigyo::design::Context::new(&g)).unwrap();
+    assert_eq!(ev["controller"], json!(d.controller));
+    let pm = ev["metrics"]["phase_margin_deg"].as_f64().unwrap();
+    assert!(
+        (pm - 45.0).abs() < 1e-6,
+        "phase margin {pm} at the chosen crossover"
+    );
+    assert_eq!(ev["metrics"]["stable"], true);
+    // the numeric keys are the design screen's parameters; setting one redesigns
+    let keys: Vec<&str> = ev["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["key"].as_str().unwrap())
+        .collect();
+    assert_eq!(keys, ["params.pm_deg", "params.wc_rad_s"]);
+    let ev2 = c.send(
+        "POST",
+        "/api/evaluate",
+        &json!({"doc": ev["doc"], "set": {"key": "params.pm_deg", "value": 50.0}}),
+    );
+    assert_eq!(ev2.status, 200, "{}", ev2.body);
+    let pm = ev2.json()["metrics"]["phase_margin_deg"].as_f64().unwrap();
+    assert!((pm - 50.0).abs() < 1e-6, "{pm}");
+    // an unknown key and a wrong type are refused, named
+    for (params, needle) in [
+        (json!({"wc_rad_s": 2.0, "pm_deg": 45.0, "w": 1}), "w"),
+        (json!({"wc_rad_s": "fast", "pm_deg": 45.0}), "fast"),
+    ] {
+        doc["params"] = params;
+        let r = c.send("POST", "/api/evaluate", &json!({"doc": doc}));
+        assert_eq!(r.status, 400, "{}", r.body);
+        assert!(
+            r.body.contains("params") && r.body.contains(needle),
+            "{}",
+            r.body
+        );
+    }
+    // the studio's own cards stay theirs: `tune` is the pid card's "calculation optimize"
+    doc["method"] = json!("tune");
+    let r = c.send("POST", "/api/evaluate", &json!({"doc": doc}));
+    assert_eq!(r.status, 400, "{}", r.body);
+    assert!(r.body.contains("edited as 'pid'"), "{}", r.body);
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}

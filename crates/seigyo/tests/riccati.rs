@@ -90,8 +90,7 @@ fn random_problems() {
         let c = Matrix::from_fn(n, n, |_, _| rnd());
         let q = &(&c.transpose() * &c) + &(&Matrix::identity(n) * 1e-2);
         let r = &Matrix::identity(m) * (0.5 + rnd().abs());
-        let s = care(&a, &b, &q, &r)
-            .unwrap_or_else(|e| panic!("trial {trial} (n = {n}): {e}"));
+        let s = care(&a, &b, &q, &r).unwrap_or_else(|e| panic!("trial {trial} (n = {n}): {e}"));
         worst = worst.max(s.relative_residual);
         assert!(
             s.relative_residual <= 1e-10,
@@ -122,19 +121,13 @@ fn no_stabilizing_solution() {
     let b = Matrix::from_fn(3, 1, |i, _| if i == 2 { 1.0 } else { 0.0 });
     let q = Matrix::from_fn(3, 3, |i, j| if i == 2 && j == 2 { 1.0 } else { 0.0 });
     // no stabilizing solution: a computation without an answer
-    let e = care(&a, &b, &q, &r)
-        .map(|_| ())
-        .unwrap_err();
+    let e = care(&a, &b, &q, &r).map(|_| ()).unwrap_err();
     assert!(matches!(e, seigyo::Error::Numerical(_)), "{e:?}");
     // bad input: A 2x2 with B 3x1 (dimension mismatch), R = 0 (not positive definite)
     let z = Matrix::zeros(1, 1);
     let i2 = Matrix::identity(2);
-    let e = care(&i2, &b, &q, &r)
-        .map(|_| ())
-        .unwrap_err();
+    let e = care(&i2, &b, &q, &r).map(|_| ()).unwrap_err();
     assert!(matches!(e, seigyo::Error::InvalidInput(_)), "{e:?}");
-    let e = care(&a, &b, &q, &z)
-        .map(|_| ())
-        .unwrap_err();
+    let e = care(&a, &b, &q, &z).map(|_| ()).unwrap_err();
     assert!(matches!(e, seigyo::Error::InvalidInput(_)), "{e:?}");
 }

@@ -55,6 +55,16 @@ macro_rules! methods {
             }
         }
 
+        impl MethodKind {
+            /// The JSON Schema of this method's parameters (what [`Method`]'s `Deserialize` reads beside
+            /// `method`): types, choices and each key's doc comment.
+            pub fn params_schema(self) -> schemars::Schema {
+                match self {
+                    $(MethodKind::$V => schemars::schema_for!($P)),+
+                }
+            }
+        }
+
         impl Method {
             /// The method's name.
             pub fn kind(&self) -> MethodKind {
@@ -124,6 +134,18 @@ impl<'de> Deserialize<'de> for FitMethod {
     }
 }
 
+/// The names [`FitMethod::parse`] reads (the schema's list of them).
+const FIT_NAMES: [&str; 3] = ["step", "frequency", "half-rule"];
+
+impl schemars::JsonSchema for FitMethod {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "FitMethod".into()
+    }
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({ "type": "string", "enum": FIT_NAMES, "title": "fit method" })
+    }
+}
+
 /// A transfer function from its expression (the grammar of [`crate::expr`]).
 fn tf_expr<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Option<Tf>, D::Error> {
     Option::<std::borrow::Cow<'de, str>>::deserialize(d)?
@@ -139,7 +161,7 @@ fn tf_expr_out<S: serde::Serializer>(t: &Option<Tf>, s: S) -> std::result::Resul
 }
 
 /// Parameters of [`Method::PolePlacement`].
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PolePlacementParams {
     /// The pole pattern (default `multiple`).
@@ -153,7 +175,7 @@ pub struct PolePlacementParams {
 }
 
 /// Parameters of [`Method::Pid`].
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PidParams {
     /// Proportional gain.
@@ -173,7 +195,7 @@ pub struct PidParams {
 }
 
 /// Parameters of [`Method::Tune`]: the rule and the keys the rules read.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TuneParams {
     /// The rule.
@@ -238,7 +260,7 @@ impl TuneParams {
 }
 
 /// Parameters of [`Method::Cdm`].
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CdmParams {
     /// Degree of `Ac` (default the given `ac`'s).
@@ -264,21 +286,23 @@ pub struct CdmParams {
 }
 
 /// Parameters of [`Method::Smith`].
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SmithParams {
     /// The primary controller (an expression).
     #[serde(default, deserialize_with = "tf_expr", serialize_with = "tf_expr_out")]
+    #[schemars(with = "Option<String>")]
     pub controller: Option<Tf>,
     /// The model (an expression; default the plant).
     #[serde(default, deserialize_with = "tf_expr", serialize_with = "tf_expr_out")]
+    #[schemars(with = "Option<String>")]
     pub model: Option<Tf>,
     /// IMC instead of a primary controller: the closed-loop time constant (s).
     pub imc_lambda: Option<f64>,
 }
 
 /// Parameters of [`Method::LeadLag`].
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Debug, Default, Deserialize, Serialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LeadLagParams {
     /// The gain crossover (rad/s).

@@ -35,8 +35,8 @@ pub use method::{
     CdmParams, Context, LeadLagParams, Method, MethodKind, PidParams, PolePlacementParams,
     SmithParams, TuneParams, TuneRule,
 };
-pub use schema::{Schema, schema};
 pub use names::{Choice, Named, StructureKind};
+pub use schema::{Schema, schema};
 
 use serde::Serialize;
 

@@ -3,7 +3,7 @@
 //! the error messages all read it from here, so that a name cannot be spelt two ways.
 //!
 //! [`names!`] gives a unit enum `NAMES`/`ALL`, `name()`, `parse()`, `FromStr`, `Display` and a
-//! `Deserialize` from the name (its error lists the accepted names).
+//! `Deserialize` from the name (its error lists the accepted names) and a `JsonSchema` (a string of those names).
 
 use crate::error::{Error, Result};
 
@@ -53,6 +53,15 @@ macro_rules! names {
         impl ::core::fmt::Display for $T {
             fn fmt(&self, f: &mut ::core::fmt::Formatter<'_>) -> ::core::fmt::Result {
                 f.write_str(self.name())
+            }
+        }
+
+        impl ::schemars::JsonSchema for $T {
+            fn schema_name() -> ::std::borrow::Cow<'static, str> {
+                stringify!($T).into()
+            }
+            fn json_schema(_: &mut ::schemars::SchemaGenerator) -> ::schemars::Schema {
+                ::schemars::json_schema!({ "type": "string", "enum": $T::NAMES, "title": $what })
             }
         }
 

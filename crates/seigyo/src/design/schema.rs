@@ -22,6 +22,9 @@ pub struct Schema {
     pub placements: Vec<super::names::Choice>,
     /// Integral criteria.
     pub criteria: Vec<super::names::Choice>,
+    /// Each method's parameters (the keys of a design file's `[[design]]` table) as a JSON Schema
+    /// (draft 2020-12, from the parameter structs and their doc comments), keyed by the method's name.
+    pub params: std::collections::BTreeMap<&'static str, schemars::Schema>,
 }
 
 /// The tables of choices.
@@ -38,5 +41,9 @@ pub fn schema() -> Schema {
         ),
         placements: choices(Placement::ALL, Placement::name, Placement::label),
         criteria: choices(Criterion::ALL, Criterion::name, Criterion::label),
+        params: MethodKind::ALL
+            .iter()
+            .map(|k| (k.name(), k.params_schema()))
+            .collect(),
     }
 }

@@ -42,8 +42,8 @@ pub struct Matrix<T = f64>(Mat<T>);
 
 impl<T: Copy> Matrix<T> {
     /// A `nrows × ncols` matrix with entry `(i, j)` equal to `f(i, j)`.
-    pub fn from_fn(nrows: usize, ncols: usize, mut f: impl FnMut(usize, usize) -> T) -> Self {
-        Matrix(Mat::from_fn(nrows, ncols, |i, j| f(i, j)))
+    pub fn from_fn(nrows: usize, ncols: usize, f: impl FnMut(usize, usize) -> T) -> Self {
+        Matrix(Mat::from_fn(nrows, ncols, f))
     }
 
     /// A matrix from rows of equal length (`&[[f64; 2]]`, `&[&[f64]]`, `&[Vec<f64>]`, ...): a ragged input is
@@ -51,11 +51,7 @@ impl<T: Copy> Matrix<T> {
     /// the `0 × 0` matrix.
     pub fn from_rows<R: AsRef<[T]>>(rows: &[R]) -> Result<Self> {
         let n = rows.first().map_or(0, |r| r.as_ref().len());
-        if let Some((i, r)) = rows
-            .iter()
-            .enumerate()
-            .find(|(_, r)| r.as_ref().len() != n)
-        {
+        if let Some((i, r)) = rows.iter().enumerate().find(|(_, r)| r.as_ref().len() != n) {
             return Err(Error::InvalidInput(ragged(i, r.as_ref().len(), n)));
         }
         Ok(Self::from_fn(rows.len(), n, |i, j| rows[i].as_ref()[j]))
@@ -392,7 +388,11 @@ binop!(Sub, sub, -, "difference");
 impl Mul<&Matrix<f64>> for &Matrix<f64> {
     type Output = Matrix<f64>;
     fn mul(self, o: &Matrix<f64>) -> Matrix<f64> {
-        assert_eq!(self.ncols(), o.nrows(), "matrix product: inner dimensions differ");
+        assert_eq!(
+            self.ncols(),
+            o.nrows(),
+            "matrix product: inner dimensions differ"
+        );
         Matrix(&self.0 * &o.0)
     }
 }

@@ -12,7 +12,10 @@ fn m(rows: &[&[f64]]) -> Matrix {
 fn display_is_matlab_syntax() {
     assert_eq!(m(&[&[0.0, 1.0], &[-2.0, -3.0]]).to_string(), "[0 1; -2 -3]");
     assert_eq!(Matrix::zeros(0, 0).to_string(), "[]");
-    assert_eq!(m(&[&[0.1, 1e-20, -2.5e17]]).to_string(), "[0.1 1e-20 -2.5e17]");
+    assert_eq!(
+        m(&[&[0.1, 1e-20, -2.5e17]]).to_string(),
+        "[0.1 1e-20 -2.5e17]"
+    );
     assert_eq!(Matrix::from_column(&[1.0, 2.0]).to_string(), "[1; 2]");
     let z = Matrix::from_fn(1, 2, |_, j| [C64::new(1.0, 2.0), C64::new(0.0, -1.0)][j]);
     assert_eq!(z.to_string(), "[1+2i 0-1i]");
@@ -22,12 +25,21 @@ fn display_is_matlab_syntax() {
 #[test]
 fn from_str_reads_matlab_syntax() {
     let want = m(&[&[0.0, 1.0], &[-2.0, -3.0]]);
-    for text in ["0 1; -2 -3", "[0 1; -2 -3]", "[0, 1; -2, -3]", " [0,1;-2,-3;] ", "0 1\n-2 -3"] {
+    for text in [
+        "0 1; -2 -3",
+        "[0 1; -2 -3]",
+        "[0, 1; -2, -3]",
+        " [0,1;-2,-3;] ",
+        "0 1\n-2 -3",
+    ] {
         assert_eq!(text.parse::<Matrix>().unwrap(), want, "{text:?}");
     }
     assert_eq!("[]".parse::<Matrix>().unwrap().shape(), (0, 0));
     assert_eq!("".parse::<Matrix>().unwrap().shape(), (0, 0));
-    assert_eq!("[1e-3 -2E2]".parse::<Matrix>().unwrap(), m(&[&[1e-3, -200.0]]));
+    assert_eq!(
+        "[1e-3 -2E2]".parse::<Matrix>().unwrap(),
+        m(&[&[1e-3, -200.0]])
+    );
 }
 
 /// Every malformed text is an input error whose message names the row (issue 15 needs exactly these on
@@ -53,11 +65,17 @@ fn from_str_errors_name_the_row() {
 #[test]
 fn from_rows_shape_errors() {
     let e = Matrix::from_rows(&[vec![1.0, 2.0], vec![3.0, 4.0], vec![5.0]]).unwrap_err();
-    assert_eq!(e, Error::InvalidInput("row 3 has 1 entry, row 1 has 2".into()));
+    assert_eq!(
+        e,
+        Error::InvalidInput("row 3 has 1 entry, row 1 has 2".into())
+    );
     let none: [[f64; 0]; 0] = [];
     assert_eq!(Matrix::from_rows(&none).unwrap().shape(), (0, 0));
     let a = m(&[&[1.0, 2.0], &[3.0, 4.0]]);
-    assert_eq!((a.get(1, 0), a.get(2, 0), a.get(0, 2)), (Some(3.0), None, None));
+    assert_eq!(
+        (a.get(1, 0), a.get(2, 0), a.get(0, 2)),
+        (Some(3.0), None, None)
+    );
     assert_eq!(a.to_rows(), vec![vec![1.0, 2.0], vec![3.0, 4.0]]);
     assert_eq!(a.transpose(), m(&[&[1.0, 3.0], &[2.0, 4.0]]));
 }
@@ -70,7 +88,10 @@ fn serde_is_an_array_of_rows() {
     assert_eq!(text, "[[0.0,1.0],[-2.0,-3.5]]");
     assert_eq!(serde_json::from_str::<Matrix>(&text).unwrap(), a);
     let e = serde_json::from_str::<Matrix>("[[1, 2], [3]]").unwrap_err();
-    assert!(e.to_string().contains("row 2 has 1 entry, row 1 has 2"), "{e}");
+    assert!(
+        e.to_string().contains("row 2 has 1 entry, row 1 has 2"),
+        "{e}"
+    );
 }
 
 /// Operators against hand products: [1 2; 3 4] [0 1; 1 0] = [2 1; 4 3], sums, negation, scaling.
@@ -87,8 +108,14 @@ fn operators_by_hand() {
     let inv = a.inverse(1e-14).unwrap();
     let want = m(&[&[-2.0, 1.0], &[1.5, -0.5]]);
     assert!((&inv - &want).norm_max() < 1e-15, "{inv}");
-    assert!(matches!(Matrix::zeros(2, 3).inverse(1e-14), Err(Error::InvalidInput(_))));
-    assert!(matches!(Matrix::zeros(2, 3).eigenvalues(), Err(Error::InvalidInput(_))));
+    assert!(matches!(
+        Matrix::zeros(2, 3).inverse(1e-14),
+        Err(Error::InvalidInput(_))
+    ));
+    assert!(matches!(
+        Matrix::zeros(2, 3).eigenvalues(),
+        Err(Error::InvalidInput(_))
+    ));
     // norm_fro of [3 4] = 5
     assert_eq!(m(&[&[3.0, 4.0]]).norm_fro(), 5.0);
 }
@@ -141,4 +168,3 @@ proptest! {
         );
     }
 }
-
