@@ -131,7 +131,27 @@ try {
   if ((await page.$$("#r-compare .card:first-child svg")).length !== 3) fail("the overlay figures are missing");
   await page.screenshot({ path: outDir + "/studio-results.png", fullPage: true });
 
-  // 5. The API refuses a request without the token (the browser cannot forge Host; the Rust tests do).
+  // 5. A core method without a card of its own (lead-lag): its card is built from the method's parameter
+  // schema; a decimal comma is refused beside its field, not coerced; the design is the core's (PM 45 deg).
+  await page.click("#tab-params");
+  await page.selectOption("#f-plant-mode", "expr");
+  await page.fill("#f-expr", "exp(-0.1*s)/(s*(s+1))");
+  await page.selectOption("#f-method", "lead-lag");
+  if (!(await page.isVisible("#g-lead-lag-wc_rad_s"))) fail("the lead-lag card is not shown");
+  await page.fill("#g-lead-lag-wc_rad_s", "2,5");
+  await page.fill("#g-lead-lag-pm_deg", "45");
+  await page.click("#btn-analyse");
+  await page.waitForFunction(() => document.querySelector('[data-err="params.wc_rad_s"]').textContent.length > 0);
+  const commaErr = await page.textContent('[data-err="params.wc_rad_s"]');
+  if (!/decimal point/.test(commaErr)) fail("a decimal comma is not named: " + commaErr);
+  await page.fill("#g-lead-lag-wc_rad_s", "2");
+  await page.click("#btn-analyse");
+  await page.waitForSelector("#screen-design.on");
+  const ll = await page.textContent("#d-metrics");
+  if (!/(^|[^\d.])45(\.0+)?phase margin/.test(ll)) fail("lead-lag: the phase margin 45 deg is not shown: " + ll);
+  if ((await page.$$('tr[data-key="params.pm_deg"]')).length !== 1) fail("lead-lag: pm_deg is not a design-screen parameter");
+
+  // 6. The API refuses a request without the token (the browser cannot forge Host; the Rust tests do).
   const status = await page.evaluate(async () => (await fetch("/api/designs")).status);
   if (status !== 401) fail("a request without the token answered " + status);
   if (errors.length) fail(errors.join("\n"));
