@@ -1,7 +1,7 @@
 //! Time responses with exact delays: step, impulse and arbitrary inputs of models with input, output and
 //! internal delays, without any Padé approximation.
 //!
-//! Method. The model is put in its linear-fractional form ([`DelaySs`]): `x' = A x + B [u; w]`,
+//! Method. The model is put in its linear-fractional form ([`DelaySs`](crate::ss::DelaySs)): `x' = A x + B [u; w]`,
 //! `[y; z] = C x + D [u; w]`, `w_i(t) = z_i(t - tau_i)`. Time advances on a grid that contains every output
 //! time and every *breakpoint* `t = sum_i n_i tau_i` where the delays re-emit the input's discontinuity
 //! (all of them for neutral loops, where the jumps never smooth out; sums of up to six delays for
