@@ -221,6 +221,7 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, Design
             step: ctx.step,
             spec: ctx.spec,
             roots: ctx.roots,
+            responses: None,
         },
     };
     let mut des = d

@@ -11,6 +11,7 @@
 use serde::Serialize;
 
 use crate::delay::QuasiPoly;
+use crate::design::LoopAnalysis;
 use crate::error::{Error, Result};
 /// The real part of the rightmost characteristic root for each delay mismatch `dL` in `dl` (plant delay
 /// `Lm + dL`, `dL > -Lm`): the picture of [`MismatchAnalysis::delay_mismatch_range_s`] (it crosses zero at the
@@ -112,24 +113,6 @@ impl SmithPredictor {
     }
 }
 
-/// The loops of a Smith predictor around a plant.
-#[derive(Clone, Debug)]
-pub struct SmithLoops {
-    /// `C_eq = Gc/(1 + Gc Gm (1 - e^{-Lm s}))` (the controller seen from `H y`).
-    pub equivalent_controller: Tf,
-    /// The loop `C_eq H P` (for margins).
-    pub open_loop: Tf,
-    /// Reference to output: `C_eq P/(1 + C_eq H P)` (seed 002 eq. 17 with a perfect model and `H = 1`).
-    pub reference: Tf,
-    /// Input disturbance to output: `P/(1 + C_eq H P)` (seed 002 eq. 19).
-    pub disturbance: Tf,
-    /// Reference to control signal: `C_eq/(1 + C_eq H P)`.
-    pub control: Tf,
-    /// The plant poles the predictor cannot move (the factor the model shares with the plant, cancelled
-    /// from the loops); the Smith predictor is internally stable only if they are stable.
-    pub hidden_poles: Poly,
-}
-
 /// Drops delayed terms whose coefficients cancelled to rounding level (a perfect model makes the delay
 /// vanish from the characteristic equation, seed 002 eq. 18).
 fn clean(q: QuasiPoly) -> QuasiPoly {
@@ -166,7 +149,8 @@ fn proportional(a: &Poly, b: &Poly) -> Option<f64> {
 /// factor `g` of `Dm` and `Dp` (all of it when the model's rational part is the plant's) is cancelled:
 /// `Dm = g Dm'`, `Dp = g Dp'`, characteristic `X = Aeq Dh Dp' + Nc Nh Np Dm' e^{-tau s}`; reference
 /// `Nc Dm' Np Dh e^{-tau s}/X`, disturbance `Np Aeq Dh e^{-tau s}/(g X)`, control `Nc Dm' Dp Dh/X`,
-/// open loop `Nc Dm' Nh Np e^{-tau s}/(Aeq Dh Dp')`.
+/// open loop `Nc Dm' Nh Np e^{-tau s}/(Aeq Dh Dp')`: one [`Loop`](crate::design::Loop) whose Smith
+/// predictor ([`crate::design::Loop::smith`]) makes its verdict include the hidden modes `g`.
 ///
 /// ```
 /// use seigyo::{Tf, smith::{SmithPredictor, loops}};
@@ -179,7 +163,7 @@ fn proportional(a: &Poly, b: &Poly) -> Option<f64> {
 /// assert!((l.reference.eval_jw(1.3) - want.eval_jw(1.3)).norm() < 1e-14);
 /// # Ok::<(), seigyo::Error>(())
 /// ```
-pub fn loops(p: &Tf, sp: &SmithPredictor) -> Result<SmithLoops> {
+pub fn loops(p: &Tf, sp: &SmithPredictor) -> Result<crate::design::Loop> {
     let lp = loop_parts(p, sp)?;
     let LoopParts {
         ref np,
@@ -197,14 +181,19 @@ pub fn loops(p: &Tf, sp: &SmithPredictor) -> Result<SmithLoops> {
     } = lp;
     let q = QuasiPoly::from_poly;
     let e = |x: Poly| QuasiPoly::delayed(x, tau);
-    let equivalent_controller = Tf::new(q(nc * &lp.dm), aeq.clone())?;
-    Ok(SmithLoops {
+    Ok(crate::design::Loop {
+        plant: p.clone(),
+        // `C_eq H P` with `C_eq = Gc/(1 + Gc Gm (1 - e^{-Lm s}))`, the controller seen from `H y`
         open_loop: Tf::new(e(&(&(nc * dm1) * nh) * np), aeq * &q(dh * dp1))?,
+        // `C_eq P/(1 + C_eq H P)` (seed 002 eq. 17 with a perfect model and `H = 1`)
         reference: Tf::new(e(&(&(nc * dm1) * np) * dh), x.clone())?,
+        // `P/(1 + C_eq H P)` (seed 002 eq. 19)
         disturbance: Tf::new(&e(np * dh) * aeq, &q(g.clone()) * x)?,
+        // `C_eq/(1 + C_eq H P)`
         control: Tf::new(q(&(&(nc * dm1) * dp) * dh), x.clone())?,
-        equivalent_controller,
-        hidden_poles: g.clone(),
+        // no single rational controller: the predictor holds a delay
+        controller: None,
+        smith: Some(sp.clone()),
     })
 }
 
@@ -215,7 +204,6 @@ struct LoopParts {
     dp: Poly,
     tau: f64,
     nc: Poly,
-    dm: Poly,
     dm1: Poly,
     dp1: Poly,
     nh: Poly,
@@ -253,7 +241,6 @@ fn loop_parts(p: &Tf, sp: &SmithPredictor) -> Result<LoopParts> {
         dp: dp.clone(),
         tau,
         nc,
-        dm,
         dm1,
         dp1,
         nh,
@@ -715,36 +702,44 @@ pub fn mismatch(sp: &SmithPredictor) -> Result<MismatchAnalysis> {
     })
 }
 
-/// A Smith-predictor loop analysed with the exact delay.
+/// A Smith-predictor loop analysed with the exact delay: the design layer's one [`LoopAnalysis`] of its
+/// loop (verdict with the hidden modes, margins, steps, control signal) and what only a predictor has, its
+/// robustness to a delay mismatch.
 #[derive(Clone, Debug, Serialize)]
 pub struct SmithAnalysis {
-    /// The one stability verdict (hidden modes included) and the delay margin of the loop as it is.
-    pub verdict: SmithVerdict,
+    /// The loop's analysis; its [`LoopAnalysis::verdict`] is the one stability verdict (hidden modes
+    /// included) and its responses are there only when that verdict is stable.
+    pub analysis: LoopAnalysis,
     /// Robustness of the predictor to a delay mismatch (the model's rational part as the plant, delay
     /// `Lm + dL`); `None` when that loop is not internally stable (the reason in [`Self::notes`]).
     pub mismatch: Option<MismatchAnalysis>,
-    /// Crossovers and margins of the loop `C_eq H P` (its stability verdict is [`Self::verdict`]'s).
-    pub margins: crate::freq::Margins,
-    /// Reference step; `None` when the loop is not stable (no settled step to report).
-    pub step: Option<crate::time::StepAnalysis>,
-    /// Input-disturbance step (on the reference step's horizon); `None` when not stable.
-    pub disturbance_step: Option<crate::time::StepAnalysis>,
-    /// Control signal of the reference step.
-    pub control: Option<Vec<f64>>,
     /// Why a part is missing.
     pub notes: Vec<SmithNote>,
 }
 
-/// Analyses the Smith predictor `sp` around the plant `p`: the [`verdict`] first; the mismatch range,
-/// steps and control signal only when they mean something.
+impl SmithAnalysis {
+    /// The one stability verdict (hidden modes included).
+    pub fn verdict(&self) -> Result<&SmithVerdict> {
+        self.analysis.verdict.as_ref().ok_or_else(|| {
+            Error::Numerical("a Smith predictor's analysis without its verdict".into())
+        })
+    }
+}
+
+/// Analyses the Smith predictor `sp` around the plant `p`: the loop's [`LoopAnalysis`] (the verdict first;
+/// steps and control signal on `points` points only when the loop is stable) and the mismatch range.
 pub fn analyze(
     p: &Tf,
     sp: &SmithPredictor,
     opts: &crate::time::StepOptions,
     points: usize,
 ) -> Result<SmithAnalysis> {
-    let lp = loops(p, sp)?;
-    let verdict = verdict(p, sp)?;
+    let analysis = crate::design::Loop::smith(p, sp)?.analyze(&crate::design::AnalysisOptions {
+        step: *opts,
+        spec: None,
+        roots: 4,
+        responses: Some(points),
+    })?;
     let mut notes = Vec::new();
     let mismatch = match mismatch(sp) {
         Ok(m) => Some(m),
@@ -754,45 +749,17 @@ pub fn analyze(
         }
         Err(e) => return Err(e),
     };
-    let margins = crate::freq::margins(&lp.open_loop)?;
-    let (step, disturbance_step, control) = if verdict.stable {
-        let step = crate::time::StepRequest::new(&lp.reference)
-            .points(points)
-            .options(*opts)
-            .roots(&verdict.roots)
-            .run()?;
-        let disturbance_step = crate::time::StepRequest::new(&lp.disturbance)
-            .horizon(step.response.horizon_s)
-            .points(points)
-            .options(opts.for_disturbance())
-            .run()?;
-        let control = if lp.control.is_proper() {
-            Some(
-                crate::time::simulate(
-                    &lp.control,
-                    &crate::time::Input::Step,
-                    &step.response.t,
-                    None,
-                )?
-                .y,
-            )
-        } else {
-            None
-        };
-        (Some(step), Some(disturbance_step), control)
-    } else {
-        notes.push(SmithNote::NoSteps {
-            verdict: verdict.reason.clone(),
-        });
-        (None, None, None)
-    };
+    match (&analysis.verdict, &analysis.step_error) {
+        (Some(v), _) if !v.stable => notes.push(SmithNote::NoSteps {
+            verdict: v.reason.clone(),
+        }),
+        // a stable loop whose responses could not be simulated: that is the answer
+        (_, Some(crate::design::StepProblem::Failed(e))) => return Err(e.clone()),
+        _ => {}
+    }
     Ok(SmithAnalysis {
-        verdict,
+        analysis,
         mismatch,
-        margins,
-        step,
-        disturbance_step,
-        control,
         notes,
     })
 }

@@ -5,7 +5,7 @@ use serde_json::{Value, json};
 use seigyo::expr;
 use seigyo_report::text::{fmt, rounded_poly};
 
-use super::{cvec, finite, fmt_c, fmt_opt, margin_json, parse_model};
+use super::{cvec, finite, fmt_c, fmt_opt, margin_json, parse_model, responses};
 use crate::args::CdmDesignArgs;
 use crate::output::{Failure, Out, Output, internal, usage};
 
@@ -113,9 +113,10 @@ pub(super) fn cdm_design_cmd(a: &CdmDesignArgs) -> Out {
         tau,
     };
     let (d, rep) = design_and_report(&ap, &bp, delay, note, &spec, 1000)?;
-    let mut step = serde_json::to_value(&rep.step.info).map_err(internal)?;
-    step["t"] = json!(rep.step.response.t);
-    step["y"] = json!(rep.step.response.y);
+    let r = responses(&rep)?;
+    let mut step = serde_json::to_value(&r.reference.info).map_err(internal)?;
+    step["t"] = json!(r.reference.response.t);
+    step["y"] = json!(r.reference.response.y);
     let comparison = if a.compare_lq {
         Some(compare_with_lq(&ap, &bp, &d, a.q, a.r)?)
     } else {
@@ -145,9 +146,9 @@ pub(super) fn cdm_design_cmd(a: &CdmDesignArgs) -> Out {
         cdm_analysis_text(&d.analysis),
         fmt_opt(rep.margins.gain_margin_db, "inf"),
         fmt_opt(rep.margins.phase_margin_deg, "inf"),
-        fmt_opt(rep.step.info.rise_time, "never"),
-        fmt_opt(rep.step.info.settling_time, "never"),
-        fmt_opt(rep.step.info.overshoot_pct, "-"),
+        fmt_opt(r.reference.info.rise_time, "never"),
+        fmt_opt(r.reference.info.settling_time, "never"),
+        fmt_opt(r.reference.info.overshoot_pct, "-"),
     );
     if let Some(rows) = &comparison {
         s += "\n\ndesign     deg(Ac,Bc)  GM (dB)   PM (deg)   rise (s)   settling (s)  overshoot (%)  roll-off";

@@ -482,3 +482,18 @@ fn parse_discrete(e: &str, ts: f64) -> Result<seigyo::discrete::DiscreteTf, Fail
     }
     Ok(seigyo::discrete::DiscreteTf::new(n, d, ts)?)
 }
+
+/// The time series of an analysis that asked for them ([`seigyo::design::AnalysisOptions::responses`]);
+/// their absence is the analysis's step problem (a loop whose responses could not be simulated).
+pub(super) fn responses(
+    a: &seigyo::design::LoopAnalysis,
+) -> Result<&seigyo::design::LoopResponses, crate::output::Failure> {
+    a.responses.as_ref().ok_or_else(|| {
+        crate::output::Failure::from(match &a.step_error {
+            Some(seigyo::design::StepProblem::Failed(e)) => e.clone(),
+            _ => seigyo::Error::Numerical(
+                "the loop's responses could not be simulated (it is not stable)".into(),
+            ),
+        })
+    })
+}

@@ -79,11 +79,17 @@ pub(super) fn pid_analysis(
         ..Default::default()
     };
     let a = seigyo::pid::analyze(g, pid, st, &opts, 1000)?;
-    let (m, r, d, roots) = (&a.margins, &a.step, &a.disturbance_step, &a.roots);
+    let resp = super::responses(&a)?;
+    let (m, r, d, roots) = (
+        &a.margins,
+        &resp.reference,
+        &resp.disturbance,
+        &a.characteristic,
+    );
     let mut step = serde_json::to_value(&r.info).map_err(internal)?;
     step["t"] = json!(r.response.t);
     step["y"] = json!(r.response.y);
-    if let Some(u) = &a.control {
+    if let Some(u) = &resp.control {
         step["u"] = json!(u);
     }
     let mut dist = serde_json::to_value(&d.info).map_err(internal)?;

@@ -45,7 +45,8 @@ pub(super) fn smith_cmd(
         ..Default::default()
     };
     let a = analyze(&p, &sp, &opts, 1000)?;
-    let vd = &a.verdict;
+    let vd = a.verdict()?;
+    let resp = a.analysis.responses.as_ref();
     let mm = a.mismatch.as_ref();
     let step_json =
         |st: &seigyo::time::StepAnalysis, u: Option<&Vec<f64>>| -> Result<Value, Failure> {
@@ -57,16 +58,10 @@ pub(super) fn smith_cmd(
             }
             Ok(v)
         };
-    let step = a
-        .step
-        .as_ref()
-        .map(|st| step_json(st, a.control.as_ref()))
+    let step = resp
+        .map(|r| step_json(&r.reference, r.control.as_ref()))
         .transpose()?;
-    let dist = a
-        .disturbance_step
-        .as_ref()
-        .map(|st| step_json(st, None))
-        .transpose()?;
+    let dist = resp.map(|r| step_json(&r.disturbance, None)).transpose()?;
     let v = json!({
         "delay_mismatch_range_s": mm.map(|m| m.delay_mismatch_range_s.map(finite)),
         "mismatch_bound_s": mm.and_then(|m| m.mismatch_bound_s).map(finite),
@@ -79,7 +74,7 @@ pub(super) fn smith_cmd(
         "verdict": vd.reason,
         "controller": sp.controller.to_string(),
         "equivalent_controller": sp.equivalent_controller()?.to_string(),
-        "margins": margin_json(&a.margins),
+        "margins": margin_json(&a.analysis.margins),
         "step": step,
         "disturbance_step": dist,
         "roots": serde_json::to_value(&vd.roots).map_err(internal)?,
@@ -109,8 +104,9 @@ pub(super) fn smith_cmd(
             mm.mismatch_bound_s.map(range).unwrap_or_else(|| "-".into()),
         );
     }
-    match (vd.delay_margin_s, &a.step, &a.disturbance_step) {
-        (Some(dm), Some(st), Some(ds)) => {
+    match (vd.delay_margin_s, resp) {
+        (Some(dm), Some(r)) => {
+            let (st, ds) = (&r.reference, &r.disturbance);
             s += &format!(
                 "delay margin {} s (extra plant delay beyond {} s that destabilises this loop)\n",
                 range(dm),

@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use super::analysis::{Analysis, analyze, from_gamma, standard_gamma, standard_span_decades};
-use super::robustness::{LoopReport, loop_report};
+use super::robustness::loop_analysis;
 use crate::error::{Error, Result};
 use crate::poly::Poly;
 
@@ -603,7 +603,7 @@ fn finish(
 }
 
 /// The plant of a CDM design from a model rational times one delay: `(Ap, Bp, delay, note)`. A delay is
-/// replaced by its `[order/order]` Padé approximant for the design (the note says so); [`loop_report`]
+/// replaced by its `[order/order]` Padé approximant for the design (the note says so); [`loop_analysis`]
 /// keeps it exact.
 pub fn plant_polys(
     g: &crate::tf::Tf,
@@ -637,7 +637,7 @@ pub fn plant_polys(
     ))
 }
 
-/// [`design`] and the [`loop_report`] of the result (delay exact), with the plant's note added to the
+/// [`design`] and the [`loop_analysis`] of the result (delay exact), with the plant's note added to the
 /// warnings.
 pub fn design_and_report(
     ap: &Poly,
@@ -646,18 +646,15 @@ pub fn design_and_report(
     note: Option<CdmWarning>,
     spec: &DesignSpec,
     points: usize,
-) -> Result<(Design, LoopReport)> {
+) -> Result<(Design, crate::design::LoopAnalysis)> {
     let mut d = design(ap, bp, spec)?;
     d.warnings.extend(note);
-    let rep = loop_report(
-        ap,
-        bp,
-        delay,
-        &Poly::new(d.ac.clone()),
-        &Poly::new(d.bc.clone()),
-        &Poly::new(d.ba.clone()),
-        points,
-    )?;
+    let (ac, bc, ba) = (
+        Poly::new(d.ac.clone()),
+        Poly::new(d.bc.clone()),
+        Poly::new(d.ba.clone()),
+    );
+    let rep = loop_analysis(ap, bp, delay, (&ac, &bc, &ba), points)?;
     Ok((d, rep))
 }
 

@@ -28,7 +28,7 @@ pub use design::{
     plant_polys,
 };
 pub use robustness::{
-    ComparisonRow, LoopReport, Robustness, compare_with_lq, loop_report, robustness,
+    ComparisonRow, Robustness, compare_with_lq, control_loop, loop_analysis, robustness,
     robustness_range,
 };
 pub use session::{Change, Screen, ScreenView};

@@ -12,38 +12,39 @@ use crate::poly::Poly;
 // The loop of a design, "screen optimize", robustness
 // ---------------------------------------------------------------------------------------------------------
 
-/// The loop of a CDM controller around the plant `Bp/Ap e^{-L s}` (delay exact).
-#[derive(Clone, Debug, Serialize)]
-pub struct LoopReport {
-    /// Margins of `Bc Bp e^{-Ls}/(Ac Ap)`.
-    pub margins: crate::freq::Margins,
-    /// The reference step `Ba Bp e^{-Ls}/(Ap Ac + Bp Bc e^{-Ls})`.
-    pub step: crate::time::StepAnalysis,
-}
-
-/// Margins and reference step of the loop of `Ac u = Ba r - Bc y` around `Bp/Ap e^{-delay s}`.
-pub fn loop_report(
+/// The loop of `Ac u = Ba r - Bc y` around `Bp/Ap e^{-delay s}` (delay exact): the design layer's
+/// [`Loop::two_dof`](crate::design::Loop::two_dof), characteristic quasi-polynomial `Ap Ac + Bp Bc e^{-Ls}`.
+pub fn control_loop(
     ap: &Poly,
     bp: &Poly,
     delay: f64,
     ac: &Poly,
     bc: &Poly,
     ba: &Poly,
-    points: usize,
-) -> Result<LoopReport> {
+) -> Result<crate::design::Loop> {
     use crate::delay::QuasiPoly;
-    use crate::tf::Tf;
-    // the plant Bp e^{-Ls}/Ap and the loop of Ac u = Ba r - Bc y (the design layer's one constructor)
-    let g = Tf::new(
+    let g = crate::tf::Tf::new(
         QuasiPoly::delayed(bp.clone(), delay),
         QuasiPoly::from_poly(ap.clone()),
     )?;
-    let lp = crate::design::Loop::two_dof(&g, ba, bc, ac)?;
-    let margins = crate::freq::margins(&lp.open_loop)?;
-    let step = crate::time::StepRequest::new(&lp.reference)
-        .points(points)
-        .run()?;
-    Ok(LoopReport { margins, step })
+    crate::design::Loop::two_dof(&g, ba, bc, ac)
+}
+
+/// The [`LoopAnalysis`](crate::design::LoopAnalysis) of [`control_loop`] with its responses on `points`
+/// points: margins of `Bc Bp e^{-Ls}/(Ac Ap)`, the roots, the reference step
+/// `Ba Bp e^{-Ls}/(Ap Ac + Bp Bc e^{-Ls})`, the disturbance step and the control signal.
+pub fn loop_analysis(
+    ap: &Poly,
+    bp: &Poly,
+    delay: f64,
+    controller: (&Poly, &Poly, &Poly),
+    points: usize,
+) -> Result<crate::design::LoopAnalysis> {
+    let (ac, bc, ba) = controller;
+    control_loop(ap, bp, delay, ac, bc, ba)?.analyze(&crate::design::AnalysisOptions {
+        responses: Some(points),
+        ..Default::default()
+    })
 }
 
 /// Robustness (seed 003 §2.5): the analysis of `P` for each perturbed plant `(Ap, Bp)` with the controller
@@ -132,7 +133,17 @@ pub fn compare_with_lq(
         None => crate::robust::speed_matched(ap, bp, design.analysis.tau, false)?,
     };
     let row = |name: &'static str, ac: Poly, bc: Poly, ba: Poly| -> Result<ComparisonRow> {
-        let rep = loop_report(ap, bp, 0.0, &ac, &bc, &ba, 1000)?;
+        // the loop's metrics (reference step on 1000 points, as every design's in results.json)
+        let rep = control_loop(ap, bp, 0.0, &ac, &bc, &ba)?.analyze(&Default::default())?;
+        let step = match (rep.step, rep.step_error) {
+            (Some(s), _) => s,
+            (None, Some(crate::design::StepProblem::Failed(e))) => return Err(e),
+            (None, _) => {
+                return Err(Error::Unsupported(format!(
+                    "the {name} loop is not stable: no step to compare"
+                )));
+            }
+        };
         let (k, c) = crate::robust::rolloff(&(&bc * bp), &(&ac * ap));
         let p = &(ap * &ac) + &(bp * &bc);
         Ok(ComparisonRow {
@@ -140,7 +151,7 @@ pub fn compare_with_lq(
             controller_degrees: [ac.degree(), bc.degree()],
             gm_db: rep.margins.gain_margin_db,
             pm_deg: rep.margins.phase_margin_deg,
-            step: rep.step.info,
+            step,
             rolloff_order: k,
             rolloff_rad_s: if k > 0 {
                 c.abs().powf(1.0 / k as f64)

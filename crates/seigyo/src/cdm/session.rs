@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use super::analysis::{Analysis, analyze, standard_gamma};
 use super::design::{Coef, DesignSpec, design};
-use super::robustness::{LoopReport, loop_report};
+use super::robustness::loop_analysis;
 use crate::error::{Error, Result};
 use crate::poly::Poly;
 
@@ -31,8 +31,8 @@ pub struct ScreenView {
     pub ba: Vec<f64>,
     /// The analysis of `P` (with the diagram).
     pub analysis: Analysis,
-    /// Margins and the reference step.
-    pub report: LoopReport,
+    /// The loop's analysis (delay exact): margins, roots, the steps and the control signal.
+    pub report: crate::design::LoopAnalysis,
 }
 
 /// The state of a design being adjusted on the screen.
@@ -136,13 +136,11 @@ impl Screen {
         let analysis = analyze(&p)?;
         let b0 = self.bp.coeff(0);
         let ba = Poly::constant(if b0 != 0.0 { p.coeff(0) / b0 } else { 1.0 });
-        let report = loop_report(
+        let report = loop_analysis(
             &self.ap,
             &self.bp,
             self.delay,
-            &self.ac,
-            &self.bc,
-            &ba,
+            (&self.ac, &self.bc, &ba),
             self.points,
         )?;
         Ok(ScreenView {

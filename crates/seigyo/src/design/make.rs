@@ -325,9 +325,9 @@ fn cdm(name: &str, g: &Tf, p: &CdmParams) -> Result<Made> {
     };
     let des = match given {
         None => {
-            crate::cdm::design_and_report(&ap, &bp, delay, note, &spec, 300)
-                .map_err(&e)?
-                .0
+            let mut d = crate::cdm::design(&ap, &bp, &spec).map_err(&e)?;
+            d.warnings.extend(note);
+            d
         }
         Some((a, b)) => {
             if a.is_empty() || b.is_empty() || a.iter().chain(&b).any(|x| !x.is_finite()) {

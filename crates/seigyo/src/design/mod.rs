@@ -47,8 +47,9 @@ use crate::linalg::C64;
 use crate::pid::Spec;
 use crate::poly::Poly;
 use crate::smith::{SmithPredictor, SmithVerdict};
+use crate::stability::CharacteristicRoots;
 use crate::tf::Tf;
-use crate::time::{StepInfo, StepOptions};
+use crate::time::{StepAnalysis, StepInfo, StepOptions};
 
 /// A controller around a plant: the loops every analysis reads, built over one characteristic
 /// quasi-polynomial (no cancelled factor hides a mode, except a Smith predictor's plant modes, which its verdict includes).
@@ -112,19 +113,13 @@ impl Loop {
     /// The loop of a Smith predictor around `p` ([`crate::smith::loops`]: the plant modes the predictor
     /// cancels are kept as hidden modes and enter its verdict).
     pub fn smith(p: &Tf, sp: &SmithPredictor) -> Result<Loop> {
-        let lp = crate::smith::loops(p, sp)?;
-        Ok(Loop {
-            plant: p.clone(),
-            open_loop: lp.open_loop,
-            reference: lp.reference,
-            disturbance: lp.disturbance,
-            control: lp.control,
-            controller: None,
-            smith: Some(sp.clone()),
-        })
+        crate::smith::loops(p, sp)
     }
 
-    /// Margins, closed-loop roots, the reference step and the specification check, with the delays exact.
+    /// Margins, closed-loop roots, the reference step and the specification check, with the delays exact;
+    /// with [`AnalysisOptions::responses`], also the time series of the reference and disturbance steps and
+    /// of the control signal ([`LoopResponses`]). This is the one analysis of every loop: a PID's, a Smith
+    /// predictor's, a CDM design's and any method's.
     pub fn analyze(&self, opts: &AnalysisOptions<'_>) -> Result<LoopAnalysis> {
         let margins = crate::freq::margins(&self.open_loop)?;
         // the closed-loop roots: of the characteristic quasi-polynomial, the reference's denominator (both
@@ -147,17 +142,37 @@ impl Loop {
                 roots.spectral_abscissa,
             ),
         };
-        let (step, step_error) = if !stable {
+        // the time series: of a stable loop, or of an unstable one whose roots all show in its responses
+        // (a Smith predictor's hidden modes do not: its unstable loop has none)
+        let responses = match opts.responses {
+            Some(points) if stable || verdict.is_none() => {
+                let horizon_roots = verdict.as_ref().map_or(&roots, |v| &v.roots);
+                match self.responses(points, &opts.step, horizon_roots) {
+                    Ok(r) => Some(Ok(r)),
+                    Err(e) => Some(Err(e)),
+                }
+            }
+            _ => None,
+        };
+        let (step, step_error, responses) = if !stable {
             // an unstable loop has no settled step to report (a hidden mode does not show in the response)
-            (None, Some(StepProblem::NotStable))
+            (
+                None,
+                Some(StepProblem::NotStable),
+                responses.and_then(|r| r.ok()),
+            )
         } else {
-            match crate::time::StepRequest::new(&self.reference)
-                .points(1000)
-                .options(opts.step)
-                .run()
-            {
-                Ok(a) => (Some(a.info), None),
-                Err(e) => (None, Some(StepProblem::Failed(e))),
+            match responses {
+                Some(Ok(r)) => (Some(r.reference.info.clone()), None, Some(r)),
+                Some(Err(e)) => (None, Some(StepProblem::Failed(e)), None),
+                None => match crate::time::StepRequest::new(&self.reference)
+                    .points(1000)
+                    .options(opts.step)
+                    .run()
+                {
+                    Ok(a) => (Some(a.info), None, None),
+                    Err(e) => (None, Some(StepProblem::Failed(e)), None),
+                },
             }
         };
         let mut a = LoopAnalysis {
@@ -177,12 +192,90 @@ impl Loop {
             spec: None,
             margins,
             verdict,
+            characteristic: roots,
+            responses,
         };
         if let Some(sp) = opts.spec {
             a.spec = Some(a.check(sp, &self.open_loop)?);
         }
         Ok(a)
     }
+
+    /// The reference and disturbance steps and the control signal from one joint simulation on the
+    /// reference step's horizon ([`crate::time::StepRequest::also`]): the three share the characteristic
+    /// equation, so one horizon (from `roots`) and one time grid serve them all. The disturbance step's
+    /// error integrals are of `e = -y` (the output should stay at 0); an improper control signal (an ideal
+    /// derivative acting on the reference puts an impulse into `u`) is left out.
+    fn responses(
+        &self,
+        points: usize,
+        step: &StepOptions,
+        roots: &CharacteristicRoots,
+    ) -> Result<LoopResponses> {
+        let proper_u = self.control.is_proper();
+        if self.smith.is_some() {
+            // a Smith predictor's disturbance response has the hidden modes in its denominator too
+            // (`Np Aeq Dh e^{-tau s}/(g X)`): no common denominator, three runs on one time grid
+            let reference = crate::time::StepRequest::new(&self.reference)
+                .points(points)
+                .options(*step)
+                .roots(roots)
+                .run()?;
+            let disturbance = crate::time::StepRequest::new(&self.disturbance)
+                .horizon(reference.response.horizon_s)
+                .points(points)
+                .options(step.for_disturbance())
+                .run()?;
+            let control = if proper_u {
+                let t = &reference.response.t;
+                Some(crate::time::simulate(&self.control, &crate::time::Input::Step, t, None)?.y)
+            } else {
+                None
+            };
+            return Ok(LoopResponses {
+                reference,
+                disturbance,
+                control,
+            });
+        }
+        let mut req = crate::time::StepRequest::new(&self.reference)
+            .points(points)
+            .options(*step)
+            .roots(roots)
+            .coarse()
+            .also(&self.disturbance, step.for_disturbance());
+        if proper_u {
+            req = req.also(&self.control, step.for_disturbance());
+        }
+        let mut v = req.run_all()?;
+        let control = if proper_u {
+            v.pop().map(|a| a.response.y)
+        } else {
+            None
+        };
+        let (Some(disturbance), Some(reference)) = (v.pop(), v.pop()) else {
+            return Err(Error::Numerical(
+                "the joint step analysis returned fewer responses than it was given".into(),
+            ));
+        };
+        Ok(LoopResponses {
+            reference,
+            disturbance,
+            control,
+        })
+    }
+}
+
+/// The time series of a loop's responses (what [`AnalysisOptions::responses`] asks for), on one time grid.
+#[derive(Clone, Debug, Serialize)]
+pub struct LoopResponses {
+    /// Unit reference step: output and metrics.
+    pub reference: StepAnalysis,
+    /// Unit step disturbance at the plant input: output and metrics (peak = largest deviation; the error
+    /// integrals are of `e = -y`).
+    pub disturbance: StepAnalysis,
+    /// The control signal of the reference step on the same times (`None` when it is improper).
+    pub control: Option<Vec<f64>>,
 }
 
 /// The rational parts of a controller without delay.
@@ -205,6 +298,9 @@ pub struct AnalysisOptions<'a> {
     pub spec: Option<&'a Spec>,
     /// Closed-loop roots listed (rightmost first).
     pub roots: usize,
+    /// The time series of the responses on this many points ([`LoopAnalysis::responses`]); `None`: the
+    /// step metrics only.
+    pub responses: Option<usize>,
 }
 
 impl Default for AnalysisOptions<'_> {
@@ -213,6 +309,7 @@ impl Default for AnalysisOptions<'_> {
             step: StepOptions::default(),
             spec: None,
             roots: 6,
+            responses: None,
         }
     }
 }
@@ -285,6 +382,15 @@ pub struct LoopAnalysis {
     /// A Smith predictor's verdict.
     #[serde(skip)]
     pub verdict: Option<SmithVerdict>,
+    /// The characteristic roots in full (the rightmost of `Dg Dc + Ng Ncy e^{-Ls} = 0`, with the
+    /// argument-principle count that backs the verdict); a Smith predictor's hidden modes are in
+    /// [`Self::verdict`].
+    #[serde(skip)]
+    pub characteristic: CharacteristicRoots,
+    /// The responses' time series, when [`AnalysisOptions::responses`] asked for them (of a stable loop, or
+    /// of an unstable one without hidden modes).
+    #[serde(skip)]
+    pub responses: Option<LoopResponses>,
 }
 
 impl LoopAnalysis {

@@ -14,7 +14,7 @@ mod optimize;
 mod placement;
 mod rules;
 
-pub use analysis::{PidAnalysis, analyze, analyze_loops};
+pub use analysis::analyze;
 pub use kitamori::{KITAMORI_ALPHA, kitamori};
 pub use optimize::{
     ConstraintReport, Criterion, Optimization, Problem, Spec, StepInput, loopshape, optimize,

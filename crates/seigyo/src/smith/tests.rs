@@ -43,7 +43,8 @@ fn perfect_model_loops() {
     for k in 0..=3 {
         assert!((x.coeff(k) - r * want.coeff(k)).abs() < 1e-12);
     }
-    assert_eq!(lp.hidden_poles.degree(), 2);
+    // the plant modes the predictor cannot move (the model's and the plant's common factor)
+    assert_eq!(verdict(&g, &sp).unwrap().hidden_poles.len(), 2);
 }
 
 /// The exact mismatch range, checked by the characteristic roots just inside and outside both ends; the
@@ -150,7 +151,8 @@ fn imc_reference_loop() {
     assert!(imc(&parse("exp(-s)/(s-1)").unwrap(), 0.5).is_err());
     assert!(imc(&g, 0.0).is_err());
     let a = analyze(&g, &sp, &crate::time::StepOptions::default(), 500).unwrap();
-    assert!(a.verdict.stable && a.step.unwrap().info.overshoot_pct.unwrap() < 1e-6);
+    let r = a.analysis.responses.as_ref().unwrap();
+    assert!(a.verdict().unwrap().stable && r.reference.info.overshoot_pct.unwrap() < 1e-6);
 }
 
 /// The rightmost root crosses zero at the ends of the exact range.
@@ -193,8 +195,8 @@ fn hidden_modes_decide_the_verdict() {
         assert!(v.spectral_abscissa >= hidden);
         assert!(mismatch(&sp).is_err(), "{plant}");
         let a = analyze(&g, &sp, &crate::time::StepOptions::default(), 300).unwrap();
-        assert!(!a.verdict.stable && a.mismatch.is_none() && a.step.is_none());
-        assert!(a.disturbance_step.is_none() && !a.notes.is_empty());
+        assert!(!a.verdict().unwrap().stable && a.mismatch.is_none());
+        assert!(a.analysis.step.is_none() && a.analysis.responses.is_none() && !a.notes.is_empty());
     }
     // the integrator's hidden mode: the input-disturbance step is never rejected. By hand,
     // Y/D = e^{-s} Aeq/(s X) with Aeq = s + 1 - e^{-s}, X = s + 1: y(inf) = Aeq'(0)/X(0) = 2
@@ -283,7 +285,7 @@ fn verdict_and_notes_are_typed() {
     let g = parse("exp(-s)/(s-1)").unwrap();
     let sp = SmithPredictor::new(parse("2").unwrap(), &g).unwrap();
     let a = analyze(&g, &sp, &crate::time::StepOptions::default(), 300).unwrap();
-    match a.verdict.reason {
+    match a.verdict().unwrap().reason {
         SmithStability::HiddenUnstablePole { pole } => {
             assert!((pole.re - 1.0).abs() < 1e-12 && pole.im == 0.0, "{pole}")
         }

@@ -196,11 +196,16 @@ pub(super) fn report(
     let mut final_objective = None;
     for (i, g) in p.plants.iter().enumerate() {
         let a = crate::pid::analyze(g, pid, p.structure, &p.step, 1000)?;
+        let Some(resp) = &a.responses else {
+            return Err(crate::error::Error::Numerical(
+                "the loop's responses could not be simulated for the report".into(),
+            ));
+        };
         if i == 0 {
             // the nominal plant's reported step: its exact integral is the objective users see
             let info = match p.input {
-                StepInput::Reference => &a.step.info,
-                StepInput::Disturbance => &a.disturbance_step.info,
+                StepInput::Reference => &resp.reference.info,
+                StepInput::Disturbance => &resp.disturbance.info,
             };
             final_objective = match p.criterion {
                 Criterion::Iae => info.iae,
@@ -208,8 +213,8 @@ pub(super) fn report(
                 Criterion::Itae => info.itae,
             };
         }
-        let stable = a.margins.closed_loop_stable && a.roots.stable;
-        let info = &a.step.info;
+        let stable = a.margins.closed_loop_stable && a.characteristic.stable;
+        let info = &resp.reference.info;
         let mut entries = vec![(("stable", 1.0, false, 1.0), Some(stable as u8 as f64))];
         for &b in &bs {
             let value = match b.0 {
@@ -221,7 +226,7 @@ pub(super) fn report(
                 "ms" => {
                     Some(crate::freq::sensitivity(&loops(g, pid, p.structure)?.open_loop, None)?.ms)
                 }
-                _ => a
+                _ => resp
                     .control
                     .as_ref()
                     .map(|u| u.iter().fold(0.0f64, |m, x| m.max(x.abs()))),

@@ -34,7 +34,9 @@ fn seed_001_ncd_specification() {
         };
         super::super::analyze(&g, &seed, Structure::Pid, &o, 2000)
             .unwrap()
-            .step
+            .responses
+            .unwrap()
+            .reference
             .info
             .rise_time
             .unwrap()
@@ -59,8 +61,8 @@ fn seed_001_ncd_specification() {
     // independent check by simulation (10–90 % rise, 2 % band)
     let a =
         super::super::analyze(&g, &t.pid, Structure::Pid, &StepOptions::default(), 4000).unwrap();
-    let i = &a.step.info;
-    assert!(a.roots.stable && a.margins.closed_loop_stable);
+    let i = &a.responses.as_ref().unwrap().reference.info;
+    assert!(a.characteristic.stable && a.margins.closed_loop_stable);
     assert!(
         i.overshoot_pct.unwrap() <= 10.0
             && i.rise_time.unwrap() <= 5.0
@@ -102,9 +104,9 @@ fn seed_001_ncd_specification() {
     for g in &plants {
         let a = super::super::analyze(g, &tr.pid, Structure::Pid, &StepOptions::default(), 4000)
             .unwrap();
-        let i = &a.step.info;
+        let i = &a.responses.as_ref().unwrap().reference.info;
         assert!(
-            a.roots.stable
+            a.characteristic.stable
                 && i.overshoot_pct.unwrap() <= 10.0
                 && i.rise_time.unwrap() <= 5.0
                 && i.settling_time.unwrap() <= 50.0,
@@ -116,7 +118,9 @@ fn seed_001_ncd_specification() {
 fn rise_iae(g: &Tf, pid: &Pid) -> f64 {
     super::super::analyze(g, pid, Structure::Pid, &StepOptions::default(), 4000)
         .unwrap()
-        .step
+        .responses
+        .unwrap()
+        .reference
         .info
         .iae
         .unwrap()
