@@ -1,4 +1,5 @@
 //! The binary end to end: JSON fields of every command, exit codes, and hostile input that must never panic.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use std::process::Command;
 

@@ -1,6 +1,7 @@
 //! The exit-code contract of every subcommand (README "Exit codes", conventions.md): 0 success, 2 bad
 //! input with a message naming the problem, 1 a computation that finds no answer; never a panic. Each case
 //! pins its code exactly and a piece of its message; with `--json` the same code and one error object.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use std::io::Write;
 use std::process::{Command, Stdio};

@@ -1,4 +1,5 @@
 //! Issue 13 items 3, 5 and 11 end to end: Routh, several delays, discretization.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use std::process::Command;
 

@@ -1,6 +1,7 @@
 //! `seigyo method NAME --plant EXPR KEY=VALUE...`: the core's design methods by name. The command holds no
 //! list of methods or parameters of its own, so the tests check it against the core: the names it accepts are
 //! `MethodKind::NAMES`, and its JSON is the core's `Method::design` result for the same table, value for value.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use std::process::{Command, Output};
 

@@ -12,6 +12,7 @@
 //!   line and a change in any of its samples above the tolerance still fails the test.
 //!
 //! `SEIGYO_BLESS=1 cargo test -p seigyo-cli --test snapshot` rewrites the files in `tests/snapshots/`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -1,6 +1,8 @@
 //! `seigyo studio` as a process: a bounded load test on loopback (50 clients changing parameters for
 //! `SEIGYO_STUDIO_LOAD_SECONDS`, 30 by default; no errors; p50/p99 reported) and the database after a
 //! `kill -9` in the middle of saves (intact, every acknowledged save there, every row complete).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+// tests may unwrap (workspace lints: library code only)
 
 // the server is in the CLI only with its default `studio` feature
 #![cfg(feature = "studio")]

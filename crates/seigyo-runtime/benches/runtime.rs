@@ -1,4 +1,5 @@
 //! One controller update on the host: `cargo bench -p seigyo-runtime`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // benches may unwrap (workspace lints: library code only)
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use seigyo_runtime::{PidConfig, PositionPid, VelocityPid};

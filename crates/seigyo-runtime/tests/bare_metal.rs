@@ -4,6 +4,7 @@
 //! `rustup target add thumbv7em-none-eabihf`, and `.ci/run` installs the target and runs it explicitly with
 //! `cargo test -p seigyo-runtime --test bare_metal -- --ignored`. Run that way it fails when the target is
 //! missing; it never passes without building.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use std::path::Path;
 use std::process::Command;
