@@ -432,8 +432,9 @@ async fn health(State(st): State<Arc<AppState>>) -> ApiResult {
     Ok(Json(json!({"ok": ok == "ok", "database": ok})).into_response())
 }
 
-/// The core's tables of choices (methods, rules, forms, structures, placements, criteria) with their labels,
-/// and the rules the design screen's "calculation optimize" runs.
+/// The core's tables of choices (methods, rules, forms, structures, placements, criteria) with their labels
+/// and each method's parameter schema, the rules the design screen's "calculation optimize" runs, and the
+/// methods that have a card of their own.
 async fn schema() -> Json<Value> {
     let rules: Vec<seigyo::design::Choice> = crate::model::rules()
         .into_iter()
@@ -444,6 +445,8 @@ async fn schema() -> Json<Value> {
         .collect();
     let mut v = serde_json::to_value(seigyo::design::schema()).unwrap_or(Value::Null);
     v["studio_rules"] = json!(rules);
+    // the methods with a card of their own; every other method of `methods` gets the generic card
+    v["studio_cards"] = json!(crate::model::DEDICATED);
     Json(v)
 }
 

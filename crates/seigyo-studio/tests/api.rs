@@ -587,6 +587,11 @@ fn schema_lists_the_core_tables() {
     assert_eq!(names("structures"), seigyo::design::StructureKind::NAMES);
     assert_eq!(names("placements"), seigyo::pid::Placement::NAMES);
     assert!(!names("studio_rules").contains(&"loopshape".to_string()));
+    // the methods with their own card (the page builds a generic card for every other one)
+    assert_eq!(
+        sc["studio_cards"],
+        json!(["cdm", "pid", "tune", "pole-placement", "smith"])
+    );
     drop((running, dir));
 }
 
