@@ -509,6 +509,10 @@ mod tests {
                 "a{j}: {aj} vs {want}"
             );
         }
-        assert!(denominator_series(&crate::expr::parse("s/(s+1)").unwrap(), 3).is_err());
+        let e = denominator_series(&crate::expr::parse("s/(s+1)").unwrap(), 3).err();
+        assert!(
+            matches!(&e, Some(Error::Unsupported(m)) if m.contains("G(0) = 0 for s/(s + 1)")),
+            "{e:?}"
+        );
     }
 }

@@ -657,7 +657,11 @@ mod tests {
                 .contains("not finite")
         );
         assert!(parse("exp(-s^2)").unwrap_err().to_string().contains("-T*s"));
-        assert!(parse("exp(-s*(s+1))").is_err());
+        let e = parse("exp(-s*(s+1))").err();
+        assert!(
+            matches!(&e, Some(Error::Parse { message, column: 5, .. }) if message.contains("-T*s")),
+            "{e:?}"
+        );
         assert!(parse("s^0.5").unwrap_err().to_string().contains("integer"));
         assert!(
             parse("x+1")
@@ -665,10 +669,23 @@ mod tests {
                 .to_string()
                 .contains("unknown name 'x'")
         );
-        assert!(parse("(s+1").is_err());
+        let e = parse("(s+1").err();
+        assert!(
+            matches!(&e, Some(Error::Parse { message, column: 5, .. }) if message.contains("expected ')'")),
+            "{e:?}"
+        );
         assert!(parse("s+1)").unwrap_err().to_string().contains("unmatched"));
-        assert!(parse("s^2^2").is_err());
-        assert!(parse(&"(".repeat(10_000)).is_err());
+        let e = parse("s^2^2").err();
+        assert!(
+            matches!(&e, Some(Error::Parse { message, column: 4, .. }) if message.contains("chained '^'")),
+            "{e:?}"
+        );
+        let e = parse(&"(".repeat(10_000)).err();
+        assert!(
+            matches!(&e, Some(Error::Parse { message, column: 201, .. }) if message.contains("deeper than 200")),
+            "{:?}",
+            e.as_ref().map(Error::kind)
+        );
         assert!(
             parse("(s+1)^100*(s+1)^100*(s+1)^100*(s+1)^100*(s+1)^100")
                 .unwrap_err()
@@ -692,14 +709,34 @@ mod tests {
             );
         }
         assert_eq!(parse_poly("1 -2 3").unwrap().coeffs(), &[1.0, -2.0, 3.0]);
-        assert!(parse_poly("1 x 3").is_err());
+        let e = parse_poly("1 x 3").err();
         assert!(
-            parse_poly("[1 2").is_err()
-                && parse_poly("1 2]").is_err()
-                && parse_poly("[[1 2]]").is_err()
+            matches!(&e, Some(Error::Parse { message, column: 3, .. }) if message.contains("unknown name 'x'")),
+            "{e:?}"
         );
-        assert!(parse_poly("1/(s+1)").is_err());
-        assert!(parse_poly("0 0").is_err());
-        assert!(parse_poly("").is_err());
+        for (t, col) in [("[1 2", 1), ("1 2]", 4), ("[[1 2]]", 1)] {
+            let e = parse_poly(t).err();
+            assert!(
+                matches!(&e, Some(Error::Parse { message, column, .. })
+                    if message.contains("unbalanced brackets") && *column == col),
+                "{t}: {e:?}"
+            );
+        }
+        // parses, but is not a polynomial / not a valid one
+        let e = parse_poly("1/(s+1)").err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("not a polynomial")),
+            "{e:?}"
+        );
+        let e = parse_poly("0 0").err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("identically zero")),
+            "{e:?}"
+        );
+        let e = parse_poly("").err();
+        assert!(
+            matches!(&e, Some(Error::Parse { message, .. }) if message.contains("empty")),
+            "{e:?}"
+        );
     }
 }

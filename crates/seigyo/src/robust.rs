@@ -237,16 +237,23 @@ mod tests {
         let si = lq_servo(&Poly::new([1.0, 1.0]), &bp, 4.0, 1.0, true).unwrap();
         let pi = Poly::new(si.char_poly.clone());
         assert!(pi.roots().unwrap().iter().all(|z| z.re < 0.0));
-        assert!(lq_servo(&ap, &bp, 0.0, 1.0, false).is_err());
+        let e = lq_servo(&ap, &bp, 0.0, 1.0, false).err();
         assert!(
-            lq_servo(
-                &Poly::new([1.0, 1.0]),
-                &Poly::new([1.0, 0.0]),
-                1.0,
-                1.0,
-                false
-            )
-            .is_err()
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("q = 0")),
+            "{e:?}"
+        );
+        // Bp of the degree of Ap: a valid plant the LQ servo is not defined for
+        let e = lq_servo(
+            &Poly::new([1.0, 1.0]),
+            &Poly::new([1.0, 0.0]),
+            1.0,
+            1.0,
+            false,
+        )
+        .err();
+        assert!(
+            matches!(&e, Some(Error::Unsupported(m)) if m.contains("strictly proper")),
+            "{e:?}"
         );
     }
 }

@@ -229,11 +229,12 @@ impl Tf {
     /// an error that says so (the characteristic-roots solver computes the rightmost ones).
     ///
     /// ```
-    /// use seigyo::Tf;
+    /// use seigyo::{Error, Tf};
     /// // s^2 + 3 s + 2 = (s + 1)(s + 2): poles -1 and -2, rightmost first.
     /// let p = "1/(s^2+3*s+2)".parse::<Tf>()?.poles()?;
     /// assert!((p[0].re + 1.0).abs() < 1e-14 && (p[1].re + 2.0).abs() < 1e-14);
-    /// assert!("1/(s+exp(-s))".parse::<Tf>()?.poles().is_err()); // infinitely many
+    /// let e = "1/(s+exp(-s))".parse::<Tf>()?.poles().unwrap_err(); // infinitely many
+    /// assert!(matches!(&e, Error::Unsupported(m) if m.contains("infinitely many")));
     /// # Ok::<(), seigyo::Error>(())
     /// ```
     pub fn poles(&self) -> Result<Vec<C64>> {
@@ -432,11 +433,12 @@ impl core::str::FromStr for Tf {
     /// Parses the plant-expression grammar of [`crate::expr`] (`"exp(-0.1*s)/(0.1*s+1)"`).
     ///
     /// ```
-    /// use seigyo::Tf;
+    /// use seigyo::{Error, Tf};
     /// let g: Tf = "2*exp(-0.1*s)/(0.1*s+1)".parse()?;
     /// // DC gain of K e^{-Ls}/(Ts+1) is K.
     /// assert_eq!(g.dc_gain(), Some(2.0));
-    /// assert!("exp(0.1*s)".parse::<Tf>().is_err()); // a prediction is refused
+    /// let e = "exp(0.1*s)".parse::<Tf>().unwrap_err(); // a prediction is refused, with its column
+    /// assert!(matches!(&e, Error::Parse { message, .. } if message.contains("prediction")), "{e:?}");
     /// # Ok::<(), seigyo::Error>(())
     /// ```
     fn from_str(s: &str) -> Result<Tf> {
@@ -636,11 +638,27 @@ mod tests {
 
     #[test]
     fn predictions_and_zero_denominators_are_refused() {
-        assert!(Tf::delay(1.0).unwrap().inv().is_err());
-        assert!(Tf::delay(-0.1).is_err());
+        let e = Tf::delay(1.0).unwrap().inv().err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("predicts the future")),
+            "{e:?}"
+        );
+        let e = Tf::delay(-0.1).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("exp(0.1*s) is a prediction")),
+            "{e:?}"
+        );
         let z = Tf::s().sub(&Tf::s()).unwrap();
-        assert!(Tf::gain(1.0).unwrap().div(&z).is_err());
-        assert!(Tf::gain(-1.0).unwrap().feedback_unity().is_err());
+        let e = Tf::gain(1.0).unwrap().div(&z).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("division by zero")),
+            "{e:?}"
+        );
+        let e = Tf::gain(-1.0).unwrap().feedback_unity().err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("identically zero")),
+            "{e:?}"
+        );
     }
 
     #[test]

@@ -7,7 +7,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
 use proptest::prelude::*;
-use seigyo::{C64, Poly, Tf};
+use seigyo::{C64, Error, Poly, Tf};
 
 /// A random stable proper transfer function with an optional delay (the strategy of `properties.rs`).
 fn tf_strategy() -> impl Strategy<Value = Tf> {
@@ -113,6 +113,10 @@ fn pi_times_first_order_by_hand() {
 fn operator_panics_where_the_method_errs() {
     let p: Tf = "(s+1)^100".parse().unwrap();
     let p3 = p.powi(3).unwrap();
-    assert!(p3.mul(&p3).is_err());
+    let e = p3.mul(&p3).err();
+    assert!(
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("degree 600 exceeds the limit of 400")),
+        "{e:?}"
+    );
     let _ = &p3 * &p3;
 }

@@ -236,6 +236,10 @@ mod tests {
         }
         let unstable = analyze(&Poly::new([1.0, 1.0, 1.0, 1.5])).unwrap(); // a2 a1 = 1 < a3 a0 = 1.5
         assert!(!unstable.stable && !unstable.necessary_condition_met);
-        assert!(analyze(&Poly::new([1.0, 2.0])).is_err());
+        let e = analyze(&Poly::new([1.0, 2.0])).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("degree 1")),
+            "{e:?}"
+        );
     }
 }

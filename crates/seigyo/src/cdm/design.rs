@@ -759,7 +759,11 @@ pub(super) mod tests {
     fn bad_designs_are_refused() {
         let ap = Poly::new([1.0, 3.0, 2.0]);
         // not coprime: (s+1)(s+2) and (s+1)
-        assert!(design(&ap, &Poly::new([1.0, 1.0]), &spec(1, 1, [1.0, 1.0])).is_err());
+        let e = design(&ap, &Poly::new([1.0, 1.0]), &spec(1, 1, [1.0, 1.0])).err();
+        assert!(
+            matches!(&e, Some(Error::Unsupported(m)) if m.contains("not coprime")),
+            "{e:?}"
+        );
         // degree too low with fixed targets: Ac = 1, Bc = k0 for a 3rd-order plant
         let e = design(
             &Poly::new([1.0, 2.0, 3.0, 1.0]),
@@ -772,20 +776,34 @@ pub(super) mod tests {
         // gamma <= 0, wrong number of gammas, tau range inverted
         let mut sp = spec(1, 1, [1.0, 1.0]);
         sp.gamma = Some(vec![[2.5, 2.5], [0.0, 0.0]]);
-        assert!(design(&Poly::new([1.0, 1.0, 0.0]), &Poly::new([1.0]), &sp).is_err());
-        sp.gamma = Some(vec![[2.5, 2.5]]);
-        assert!(design(&Poly::new([1.0, 1.0, 0.0]), &Poly::new([1.0]), &sp).is_err());
+        let e = design(&Poly::new([1.0, 1.0, 0.0]), &Poly::new([1.0]), &sp).err();
         assert!(
-            design(
-                &Poly::new([1.0, 1.0, 0.0]),
-                &Poly::new([1.0]),
-                &spec(1, 1, [2.0, 1.0])
-            )
-            .is_err()
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("got [0, 0]")),
+            "{e:?}"
+        );
+        sp.gamma = Some(vec![[2.5, 2.5]]);
+        let e = design(&Poly::new([1.0, 1.0, 0.0]), &Poly::new([1.0]), &sp).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("2 stability indices")),
+            "{e:?}"
+        );
+        let e = design(
+            &Poly::new([1.0, 1.0, 0.0]),
+            &Poly::new([1.0]),
+            &spec(1, 1, [2.0, 1.0]),
+        )
+        .err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("got [2, 1]")),
+            "{e:?}"
         );
         let mut sp = spec(0, 1, [1.0, 1.0]);
         sp.integral = true;
-        assert!(design(&Poly::new([1.0, 1.0, 0.0]), &Poly::new([1.0]), &sp).is_err());
+        let e = design(&Poly::new([1.0, 1.0, 0.0]), &Poly::new([1.0]), &sp).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("integral action")),
+            "{e:?}"
+        );
     }
 
     /// Issue 13 item 12: high degrees are refused with the reason, never a panic. The span of the standard

@@ -175,7 +175,11 @@ mod tests {
         assert!((v.analysis.gamma[0] - 3.125f64.powi(2) / (1.25 * 3.15)).abs() < 1e-12);
         assert!((v.report.margins.phase_margin_deg.unwrap() - 52.683).abs() < 1e-3);
         // with Ac = 1 and Bc of degree 1 the plant fixes tau = 1: a fixed tau = 2 cannot be placed
-        assert!(sc.apply(Change::Tau(2.0)).is_err());
+        let e = sc.apply(Change::Tau(2.0)).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("too low to place")),
+            "{e:?}"
+        );
         let mut sc2 = Screen::new(
             Poly::new([1.0, 1.0, 0.0]),
             bp.clone(),
@@ -188,8 +192,16 @@ mod tests {
         assert!((v.analysis.tau - 3.0).abs() < 1e-9);
         let v = sc2.apply(Change::Gamma(1, 3.0)).unwrap();
         assert!((v.analysis.gamma[0] - 3.0).abs() < 1e-9 && (v.analysis.tau - 3.0).abs() < 1e-9);
-        assert!(sc.apply(Change::Gamma(5, 2.0)).is_err());
-        assert!(sc.apply(Change::Coefficient(Coef::Ac(3), 1.0)).is_err());
+        let e = sc.apply(Change::Gamma(5, 2.0)).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("gamma_5")),
+            "{e:?}"
+        );
+        let e = sc.apply(Change::Coefficient(Coef::Ac(3), 1.0)).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("Ac(3)")),
+            "{e:?}"
+        );
         // robustness: J in 0.5..2 scales the (s+1) factor: Ap = s (J s + 1)(0.25 s + 1)
         let plants: Vec<(Poly, Poly)> = [0.5, 1.0, 2.0]
             .iter()

@@ -114,7 +114,12 @@ fn zoh_round_trip_with_delay() {
     }
     // a pole on the negative real axis has no continuous counterpart
     let bad = DiscreteTf::new(Poly::constant(1.0), Poly::new([1.0, 0.5]), 0.1).unwrap();
-    assert!(d2c(&bad, Method::Zoh).is_err());
+    // a pole on the negative real axis has no continuous-time counterpart: not defined, not a typo
+    let e = d2c(&bad, Method::Zoh).err();
+    assert!(
+        matches!(&e, Some(crate::Error::Unsupported(m)) if m.contains("no real logarithm")),
+        "{e:?}"
+    );
 }
 
 #[test]

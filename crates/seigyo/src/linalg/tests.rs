@@ -157,7 +157,12 @@ fn logm_inverts_expm() {
         }
     }
     let neg = Mat::from_fn(1, 1, |_, _| -2.0);
-    assert!(logm(neg.as_ref()).is_err());
+    let r = logm(neg.as_ref());
+    assert!(
+        matches!(&r, Err(Error::Unsupported(m)) if m.contains("eigenvalue -2") && m.contains("no real logarithm")),
+        "{:?}",
+        r.as_ref().err()
+    );
 }
 
 #[test]

@@ -209,9 +209,21 @@ mod tests {
     fn bad_input() {
         let g = parse("1/(s+1)").unwrap();
         let cfg = PidConfig::new(1.0, None, 0.0, 0.01);
-        assert!(sampled_step(&g, &cfg, Algorithm::Velocity, 1.0, 1.0, None).is_err());
-        assert!(sampled_step(&g, &cfg, Algorithm::Position, 1e9, 1.0, None).is_err());
+        let e = sampled_step(&g, &cfg, Algorithm::Velocity, 1.0, 1.0, None).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("integral action")),
+            "{e:?}"
+        );
+        let e = sampled_step(&g, &cfg, Algorithm::Position, 1e9, 1.0, None).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("horizon")),
+            "{e:?}"
+        );
         let bad = PidConfig::new(1.0, Some(1.0), 0.0, -0.01);
-        assert!(sampled_step(&g, &bad, Algorithm::Position, 1.0, 1.0, None).is_err());
+        let e = sampled_step(&g, &bad, Algorithm::Position, 1.0, 1.0, None).err();
+        assert!(
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("sample time")),
+            "{e:?}"
+        );
     }
 }

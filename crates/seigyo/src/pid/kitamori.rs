@@ -216,14 +216,18 @@ mod tests {
                 }
             }
         }
+        // a structure the method has no setting for; `rule()` calls a form it has no setting for
+        // InvalidInput (see the report of the h-tests branch), kitamori calls it Unsupported
+        let e = kitamori(
+            &parse("1/(s+1)").unwrap(),
+            Structure::TwoDof { b: 0.5, c: 0.0 },
+            None,
+            None,
+        )
+        .err();
         assert!(
-            kitamori(
-                &parse("1/(s+1)").unwrap(),
-                Structure::TwoDof { b: 0.5, c: 0.0 },
-                None,
-                None
-            )
-            .is_err()
+            matches!(&e, Some(Error::Unsupported(m)) if m.contains("PID, PI-D and I-PD")),
+            "{e:?}"
         );
     }
 }

@@ -515,8 +515,16 @@ mod tests {
                 && (t.standard.td - 0.125 * tu).abs() < 1e-12
         );
         // refusals: an unstable plant, a plant with no phase crossover
-        assert!(zn_ultimate(&parse("1/(s-1)").unwrap(), Form::Pid).is_err());
-        assert!(zn_ultimate(&parse("1/(s+1)").unwrap(), Form::Pid).is_err());
+        let e = zn_ultimate(&parse("1/(s-1)").unwrap(), Form::Pid).err();
+        assert!(
+            matches!(&e, Some(Error::Unsupported(m)) if m.contains("needs a stable plant")),
+            "{e:?}"
+        );
+        let e = zn_ultimate(&parse("1/(s+1)").unwrap(), Form::Pid).err();
+        assert!(
+            matches!(&e, Some(Error::Unsupported(m)) if m.contains("no phase crossover")),
+            "{e:?}"
+        );
     }
 
     fn std3(t: &Tuning) -> (f64, f64, f64) {
@@ -752,28 +760,37 @@ mod tests {
         .to_string();
         assert!(e.contains("unstable"), "{e}");
         // forms a table lacks
+        // a form the rule has no setting for: the user's choice (CLI exit code 2)
+        let e = rule(
+            &g,
+            Rule::Chr {
+                setpoint: true,
+                overshoot_20: false,
+            },
+            Form::Pd,
+            FitMethod::Step,
+        )
+        .err();
         assert!(
-            rule(
-                &g,
-                Rule::Chr {
-                    setpoint: true,
-                    overshoot_20: false
-                },
-                Form::Pd,
-                FitMethod::Step
-            )
-            .is_err()
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("no Pd setting")),
+            "{e:?}"
         );
-        assert!(rule(&g, Rule::Amigo, Form::P, FitMethod::Step).is_err());
-        // no dead time
+        let e = rule(&g, Rule::Amigo, Form::P, FitMethod::Step).err();
         assert!(
-            rule(
-                &parse("1/(s+1)").unwrap(),
-                Rule::ZnStep,
-                Form::Pi,
-                FitMethod::Step
-            )
-            .is_err()
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("no P setting")),
+            "{e:?}"
+        );
+        // no dead time: the rule is not defined for this (valid) plant
+        let e = rule(
+            &parse("1/(s+1)").unwrap(),
+            Rule::ZnStep,
+            Form::Pi,
+            FitMethod::Step,
+        )
+        .err();
+        assert!(
+            matches!(&e, Some(Error::Unsupported(m)) if m.contains("L = 0")),
+            "{e:?}"
         );
     }
 }

@@ -98,8 +98,16 @@ fn wilkinson_like_and_scaled() {
 
 #[test]
 fn roots_errors() {
-    assert!(Poly::zero().roots().is_err());
-    assert!(p(&[1.0, f64::NAN]).roots().is_err());
+    let r = Poly::zero().roots();
+    assert!(
+        matches!(&r, Err(Error::InvalidInput(m)) if m.contains("zero polynomial")),
+        "{r:?}"
+    );
+    let r = p(&[1.0, f64::NAN]).roots();
+    assert!(
+        matches!(&r, Err(Error::InvalidInput(m)) if m.contains("non-finite")),
+        "{r:?}"
+    );
     assert!(p(&[3.0]).roots().unwrap().is_empty());
 }
 

@@ -146,9 +146,21 @@ fn imc_reference_loop() {
         let want = (-0.4 * s).exp() / (0.3 * s + 1.0).powi(2);
         assert!((lp.reference.eval_jw(w) - want).norm() < 1e-12, "{w}");
     }
-    assert!(imc(&parse("(1-s)*exp(-s)/(s+1)^2").unwrap(), 0.5).is_err());
-    assert!(imc(&parse("exp(-s)/(s-1)").unwrap(), 0.5).is_err());
-    assert!(imc(&g, 0.0).is_err());
+    let e = imc(&parse("(1-s)*exp(-s)/(s+1)^2").unwrap(), 0.5).err();
+    assert!(
+        matches!(&e, Some(Error::Unsupported(m)) if m.contains("zero 1+0i")),
+        "{e:?}"
+    );
+    let e = imc(&parse("exp(-s)/(s-1)").unwrap(), 0.5).err();
+    assert!(
+        matches!(&e, Some(Error::Unsupported(m)) if m.contains("pole 1+0i")),
+        "{e:?}"
+    );
+    let e = imc(&g, 0.0).err();
+    assert!(
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("lambda")),
+        "{e:?}"
+    );
     let a = analyze(&g, &sp, &crate::time::StepOptions::default(), 500).unwrap();
     assert!(a.verdict.stable && a.step.unwrap().info.overshoot_pct.unwrap() < 1e-6);
 }
@@ -164,7 +176,11 @@ fn rightmost_root_changes_sign_at_the_range() {
         r[0] < 0.0 && r[1] > 0.0 && r[2] < 0.0 && r[3] > 0.0,
         "{r:?}"
     );
-    assert!(rightmost_root_against_mismatch(&sp, &[-2.0]).is_err());
+    let e = rightmost_root_against_mismatch(&sp, &[-2.0]).err();
+    assert!(
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("mismatch -2 s")),
+        "{e:?}"
+    );
 }
 
 /// Issue 13 item 8: a Smith predictor around an unstable or integrating plant is not internally
@@ -191,7 +207,12 @@ fn hidden_modes_decide_the_verdict() {
             "{v:?}"
         );
         assert!(v.spectral_abscissa >= hidden);
-        assert!(mismatch(&sp).is_err(), "{plant}");
+        let e = mismatch(&sp).err();
+        let pole = format!("the pole {hidden}:");
+        assert!(
+            matches!(&e, Some(Error::Unsupported(m)) if m.contains(&pole) && m.contains("hidden mode")),
+            "{plant}: {e:?}"
+        );
         let a = analyze(&g, &sp, &crate::time::StepOptions::default(), 300).unwrap();
         assert!(!a.verdict.stable && a.mismatch.is_none() && a.step.is_none());
         assert!(a.disturbance_step.is_none() && !a.notes.is_empty());

@@ -43,7 +43,11 @@ fn joint_simulation_equals_separate() {
     // different denominators are refused
     let a = parse("1/(s+1)").unwrap();
     let b = parse("1/(s+2)").unwrap();
-    assert!(simulate_many(&[&a, &b], &Input::Step, &time_grid(1.0, 10), None).is_err());
+    let e = simulate_many(&[&a, &b], &Input::Step, &time_grid(1.0, 10), None).err();
+    assert!(
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("common denominator")),
+        "{e:?}"
+    );
 }
 
 /// The coarse variant (internal step <= horizon/250) changes no metric by more than 1e-6 (relative) on

@@ -223,28 +223,63 @@ fn loopshape_meets_crossover_and_margin() {
         }
     }
     // a PI cannot add phase: crossing over near the phase crossover with PM 60 needs a lead
-    assert!(loopshape(&g, Form::Pi, 20.0, 60.0, None).is_err());
-    assert!(loopshape(&g, Form::Pid, 0.0, 60.0, None).is_err());
-    assert!(loopshape(&g, Form::Pid, 10.0, 95.0, None).is_err());
+    // a PI cannot give the phase lead this crossover needs: valid input, no such controller
+    let r = loopshape(&g, Form::Pi, 20.0, 60.0, None);
+    assert!(
+        matches!(&r, Err(Error::Unsupported(m)) if m.contains("PI controller")),
+        "{r:?}"
+    );
+    let r = loopshape(&g, Form::Pid, 0.0, 60.0, None);
+    assert!(
+        matches!(&r, Err(Error::InvalidInput(m)) if m.contains("crossover frequency")),
+        "{r:?}"
+    );
+    let r = loopshape(&g, Form::Pid, 10.0, 95.0, None);
+    assert!(
+        matches!(&r, Err(Error::InvalidInput(m)) if m.contains("phase margin")),
+        "{r:?}"
+    );
 }
 
 #[test]
 fn bad_problems_are_refused() {
     let g = [parse("exp(-s)/(s+1)").unwrap()];
     let mut p = problem(&g, Form::Pd);
-    assert!(optimize(&p).is_err());
+    // a form the method has no setting for; `rule()` calls the same mistake InvalidInput (see the report
+    // of the h-tests branch), optimize calls it Unsupported
+    let e = optimize(&p).err();
+    assert!(
+        matches!(&e, Some(Error::Unsupported(m)) if m.contains("PI or PID")),
+        "{e:?}"
+    );
     p.form = Form::Pi;
     p.spec.ms = Some(0.9);
-    assert!(optimize(&p).is_err());
+    let e = optimize(&p).err();
+    assert!(
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("0.9")),
+        "{e:?}"
+    );
     p.spec.ms = None;
     p.spec.rise_time = Some(-1.0);
-    assert!(optimize(&p).is_err());
+    let e = optimize(&p).err();
+    assert!(
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("rise time")),
+        "{e:?}"
+    );
     p.spec.rise_time = None;
     p.form = Form::Pid;
     p.spec.u_max = Some(5.0);
-    // ideal derivative: u is improper
-    assert!(optimize(&p).is_err());
-    assert!(optimize(&problem(&[], Form::Pi)).is_err());
+    // ideal derivative: u is improper, an effort limit is not defined for it
+    let e = optimize(&p).err();
+    assert!(
+        matches!(&e, Some(Error::Unsupported(m)) if m.contains("derivative filter")),
+        "{e:?}"
+    );
+    let e = optimize(&problem(&[], Form::Pi)).err();
+    assert!(
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("no plant")),
+        "{e:?}"
+    );
 }
 
 /// Nominal, the 4 vertices and Halton points of a 2-parameter box: (1/2, 1/3), (1/4, 2/3), ...
@@ -269,7 +304,19 @@ fn uncertainty_box_samples() {
             "{p:?}"
         );
     }
-    assert!(uncertainty_samples(&[], 1).is_err());
-    assert!(uncertainty_samples(&[[2.0, 1.0]], 1).is_err());
-    assert!(uncertainty_samples(&[[0.0, 1.0]; 7], 1).is_err());
+    let e = uncertainty_samples(&[], 1).err();
+    assert!(
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("got 0")),
+        "{e:?}"
+    );
+    let e = uncertainty_samples(&[[2.0, 1.0]], 1).err();
+    assert!(
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("LO <= HI")),
+        "{e:?}"
+    );
+    let e = uncertainty_samples(&[[0.0, 1.0]; 7], 1).err();
+    assert!(
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("got 7")),
+        "{e:?}"
+    );
 }

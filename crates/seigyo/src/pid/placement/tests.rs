@@ -131,7 +131,11 @@ fn seed_000_pole_placement() {
             d.num
         );
     }
-    assert!(pole_placement(&g, Placement::Multiple, 0.0, 2).is_err());
+    let r = pole_placement(&g, Placement::Multiple, 0.0, 2);
+    assert!(
+        matches!(&r, Err(Error::InvalidInput(m)) if m.contains("pole frequency")),
+        "{r:?}"
+    );
 }
 
 /// Seed 000 Fig. 7 and §3.2.1: the multiple-root sweep 1–200 Hz has its asymptote at 23.5 Hz, Kp
@@ -197,7 +201,12 @@ fn bessel_and_itae_targets() {
     }
     let p2 = Placement::Itae.polynomial(2, 1.0).unwrap();
     assert!((p2.coeff(1) / 2.0 - 0.7).abs() < 1e-15);
-    assert!(Placement::Itae.polynomial(7, 1.0).is_err());
+    // a tabulated form not defined for this order: a computation that cannot be done, not a typo
+    let r = Placement::Itae.polynomial(7, 1.0);
+    assert!(
+        matches!(&r, Err(Error::Unsupported(m)) if m.contains("not 7")),
+        "{r:?}"
+    );
     // the placements give stable designs for seed 000's plant at 50 Hz, and placement at given poles
     // reproduces the multiple-root design
     let g = parse("0.4*exp(-0.008*s)").unwrap();
@@ -212,14 +221,22 @@ fn bessel_and_itae_targets() {
     for (x, y) in a.num.iter().zip(&b.num) {
         assert!((x - y).abs() < 1e-9 * x.abs().max(1.0));
     }
-    assert!(pole_placement_at(&g, &poles[..3], 2).is_err());
+    let r = pole_placement_at(&g, &poles[..3], 2);
+    assert!(
+        matches!(&r, Err(Error::InvalidInput(m)) if m.contains("needs 4 closed-loop poles, got 3")),
+        "{r:?}"
+    );
     let half = [
         crate::linalg::C64::new(-wp, wp),
         crate::linalg::C64::new(-wp, 0.0),
         crate::linalg::C64::new(-wp, 0.0),
         crate::linalg::C64::new(-wp, 0.0),
     ];
-    assert!(pole_placement_at(&g, &half, 2).is_err());
+    let r = pole_placement_at(&g, &half, 2);
+    assert!(
+        matches!(&r, Err(Error::InvalidInput(m)) if m.contains("needs its conjugate")),
+        "{r:?}"
+    );
 }
 
 /// Seed 000 Fig. 8: the limits against the delay 5–50 ms are `c/tau` (the design depends on `wp tau`
