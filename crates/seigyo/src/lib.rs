@@ -65,6 +65,11 @@
     clippy::too_many_arguments
 )]
 
+/// The README's Rust blocks, compiled and run by `cargo test -p seigyo --doc`.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
+
 pub mod approx;
 pub mod cdm;
 pub mod delay;
