@@ -116,7 +116,7 @@ pub fn kitamori(
             (p, i, d, sg)
         }
         Structure::TwoDof { .. } => {
-            return Err(Error::Unsupported(
+            return Err(Error::InvalidInput(
                 "Kitamori matching is defined for the PID, PI-D and I-PD structures".into(),
             ));
         }
@@ -216,8 +216,8 @@ mod tests {
                 }
             }
         }
-        // a structure the method has no setting for; `rule()` calls a form it has no setting for
-        // InvalidInput (see the report of the h-tests branch), kitamori calls it Unsupported
+        // a structure the method has no setting for is a mistake in the request (exit 2), as a form is
+        // in `rule()`
         let e = kitamori(
             &parse("1/(s+1)").unwrap(),
             Structure::TwoDof { b: 0.5, c: 0.0 },
@@ -226,7 +226,7 @@ mod tests {
         )
         .err();
         assert!(
-            matches!(&e, Some(Error::Unsupported(m)) if m.contains("PID, PI-D and I-PD")),
+            matches!(&e, Some(Error::InvalidInput(m)) if m.contains("PID, PI-D and I-PD")),
             "{e:?}"
         );
     }

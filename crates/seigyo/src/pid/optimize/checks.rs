@@ -56,7 +56,7 @@ pub(super) fn check_problem(p: &Problem<'_>) -> Result<()> {
     }
     check_cost(p.plants)?;
     if !matches!(p.form, Form::Pi | Form::Pid) {
-        return Err(Error::Unsupported(
+        return Err(Error::InvalidInput(
             "optimisation tuning designs PI or PID controllers".into(),
         ));
     }

@@ -57,7 +57,7 @@ pub fn loopshape(g: &Tf, form: Form, wc: f64, pm_deg: f64, n: Option<f64>) -> Re
             }
         }
         _ => {
-            return Err(Error::Unsupported(
+            return Err(Error::InvalidInput(
                 "loop shaping designs PI or PID controllers".into(),
             ));
         }

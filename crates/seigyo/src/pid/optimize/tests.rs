@@ -249,11 +249,10 @@ fn loopshape_meets_crossover_and_margin() {
 fn bad_problems_are_refused() {
     let g = [parse("exp(-s)/(s+1)").unwrap()];
     let mut p = problem(&g, Form::Pd);
-    // a form the method has no setting for; `rule()` calls the same mistake InvalidInput (see the report
-    // of the h-tests branch), optimize calls it Unsupported
+    // a form the method has no setting for is a mistake in the request (exit 2), as in `rule()`
     let e = optimize(&p).err();
     assert!(
-        matches!(&e, Some(Error::Unsupported(m)) if m.contains("PI or PID")),
+        matches!(&e, Some(Error::InvalidInput(m)) if m.contains("PI or PID")),
         "{e:?}"
     );
     p.form = Form::Pi;
