@@ -19,10 +19,12 @@
 //!   from 23 µs to 13 µs).
 
 mod matrix;
+mod sylvester;
 
 pub(crate) use faer::{Mat, MatRef};
 pub use matrix::Matrix;
 pub use num_complex::Complex64 as C64;
+pub use sylvester::{dlyap, lyap, schur, sylvester};
 
 use crate::error::{Error, Result};
 
