@@ -245,8 +245,8 @@ fn fro(m: MatRef<'_, f64>) -> f64 {
 /// obtained by the matrix sign function (Newton's iteration `Z <- (c Z + Z^-1/c)/2`, `c = sqrt(|Z^-1|/|Z|)`
 /// (Frobenius norms); Roberts, Int. J. Control 32, 1980; Byers, Linear Algebra Appl. 85, 1987): with `W = sign(H)`,
 /// `[W12; W22 + I] X = -[W11 + I; W21]` (least squares), then symmetrized and refined by Newton–Kleinman
-/// steps (each a Lyapunov equation, solved by its Kronecker form — fine for the small state dimensions of
-/// SISO design) until the residual stops decreasing.
+/// steps (each a Lyapunov equation, solved by Bartels–Stewart, [`lyap`]) until the residual stops
+/// decreasing.
 ///
 /// Hand-written: faer 0.24 has no Riccati (nor Schur-reordering) solver. Fails with a reason when `H` has
 /// eigenvalues on (or numerically at) the imaginary axis or the solution does not stabilize (an unstable
@@ -397,25 +397,11 @@ pub(crate) fn care_ref(
             break;
         }
         let acl = a - &g * &x;
-        let nn = n * n;
-        // vec(Acl^T D + D Acl) = (I ⊗ Acl^T + Acl^T ⊗ I) vec(D), column-major vec
-        let kron = Mat::<f64>::from_fn(nn, nn, |row, col| {
-            let (i, j) = (row % n, row / n); // D[i, j]
-            let (k, l) = (col % n, col / n); // unknown D[k, l]
-            let mut v = 0.0;
-            if l == j {
-                v += acl[(k, i)]; // (Acl^T D)[i, j] = sum_k Acl[k, i] D[k, j]
-            }
-            if k == i {
-                v += acl[(l, j)]; // (D Acl)[i, j] = sum_l D[i, l] Acl[l, j]
-            }
-            v
-        });
-        let rhs: Vec<f64> = (0..nn).map(|row| -res[(row % n, row / n)]).collect();
-        let Ok(d) = solve(kron.as_ref(), &rhs, 1e-15) else {
+        // Acl^T D + D Acl + res = 0: a Lyapunov equation (Bartels–Stewart)
+        let Ok(d) = sylvester::lyap_ref(acl.transpose(), res.as_ref()) else {
             break;
         };
-        let cand = symm(&Mat::<f64>::from_fn(n, n, |i, j| x[(i, j)] + d[j * n + i]));
+        let cand = symm(&(&x + &d));
         let (res2, rel2) = residual(&cand);
         if rel2 < rel {
             x = cand;
