@@ -147,10 +147,7 @@ impl Loop {
         let responses = match opts.responses {
             Some(points) if stable || verdict.is_none() => {
                 let horizon_roots = verdict.as_ref().map_or(&roots, |v| &v.roots);
-                match self.responses(points, &opts.step, horizon_roots) {
-                    Ok(r) => Some(Ok(r)),
-                    Err(e) => Some(Err(e)),
-                }
+                Some(self.responses(points, &opts.step, horizon_roots))
             }
             _ => None,
         };

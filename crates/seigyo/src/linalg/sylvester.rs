@@ -182,23 +182,29 @@ pub(crate) fn stein_ref(
     b: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
 ) -> Result<Mat<f64>> {
-    check_equation("stein", a, b, c)?;
-    let (n, m) = (a.nrows(), b.nrows());
-    if n == 0 || m == 0 {
-        return Ok(Mat::zeros(n, m));
-    }
-    let (u, r) = real_schur(a)?;
-    let (v, s) = real_schur(b)?;
-    let f = u.transpose() * c * &v;
-    let (rb, sb) = (blocks(r.as_ref())?, blocks(s.as_ref())?);
+    let x = on_schur_forms("stein", a, b, c, quasi_triangular_stein)?;
+    let res = a * &x * b - &x - c;
+    let scale = (fro(a) * fro(b) + 1.0) * fro(x.as_ref()) + fro(c);
+    check_residual("stein", res.as_ref(), scale, "an eigenvalue product near 1")?;
+    Ok(x)
+}
+
+/// `R Y S - Y = F` for upper quasi-triangular `R` (n×n) and `S` (m×m), block by block (module docs).
+fn quasi_triangular_stein(
+    r: MatRef<'_, f64>,
+    s: MatRef<'_, f64>,
+    f: MatRef<'_, f64>,
+) -> Result<Mat<f64>> {
+    let (n, m) = (r.nrows(), s.nrows());
+    let (rb, sb) = (blocks(r)?, blocks(s)?);
     let mut y = Mat::<f64>::zeros(n, m);
-    let scale = 1.0 + fro(r.as_ref()) * fro(s.as_ref());
+    let scale = 1.0 + fro(r) * fro(s);
     for &(k0, q) in &sb {
         // G_k = F_k - R (sum_{l<k} Y_l S_lk)
         let w = Mat::from_fn(n, q, |i, dk| {
             (0..k0).map(|l| y[(i, l)] * s[(l, k0 + dk)]).sum::<f64>()
         });
-        let rw = &r * &w;
+        let rw = r * &w;
         for &(i0, p) in rb.iter().rev() {
             // Z = sum_{j >= i0+p} R_ij Y_jk (p×q); rhs = G_ik - Z S_kk
             let mut z = [[0.0f64; 2]; 2];
@@ -214,45 +220,87 @@ pub(crate) fn stein_ref(
                     rhs[dk * p + di] = f[(i0 + di, k0 + dk)] - rw[(i0 + di, dk)] - zs;
                 }
             }
-            // (S_kk^T ⊗ R_ii - I): entry (dk*p+di, dl*p+dj) = R_ii[di, dj] S_kk[dl, dk] - delta
-            let mut k = [[0.0f64; 4]; 4];
-            for dk in 0..q {
-                for di in 0..p {
-                    for dl in 0..q {
-                        for dj in 0..p {
-                            let mut v = r[(i0 + di, i0 + dj)] * s[(k0 + dl, k0 + dk)];
-                            if dk == dl && di == dj {
-                                v -= 1.0;
-                            }
-                            k[dk * p + di][dl * p + dj] = v;
-                        }
-                    }
-                }
-            }
-            let sol = solve_small(&mut k, &mut rhs, p * q, scale).map_err(|_| {
+            // (S_kk^T ⊗ R_ii - I)
+            let entry = |di: usize, dj: usize, dk: usize, dl: usize| {
+                r[(i0 + di, i0 + dj)] * s[(k0 + dl, k0 + dk)]
+                    - if dk == dl && di == dj { 1.0 } else { 0.0 }
+            };
+            let sol = solve_block(p, q, entry, rhs, scale).map_err(|_| {
                 Error::Unsupported(
                     "dlyap: an eigenvalue of A times one of B is 1 (to working precision): no unique solution"
                         .into(),
                 )
             })?;
-            for dk in 0..q {
-                for di in 0..p {
-                    y[(i0 + di, k0 + dk)] = sol[dk * p + di];
+            put_block(&mut y, (i0, p), (k0, q), &sol);
+        }
+    }
+    Ok(y)
+}
+
+/// The frame both equations share: with the real Schur forms `A = U R U^T`, `B = V S V^T`, the
+/// quasi-triangular equation for `Y = U^T X V` with right-hand side `F = U^T C V` is solved by `sweep`,
+/// and `X = U Y V^T`.
+fn on_schur_forms(
+    what: &str,
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    sweep: fn(MatRef<'_, f64>, MatRef<'_, f64>, MatRef<'_, f64>) -> Result<Mat<f64>>,
+) -> Result<Mat<f64>> {
+    check_equation(what, a, b, c)?;
+    let (n, m) = (a.nrows(), b.nrows());
+    if n == 0 || m == 0 {
+        return Ok(Mat::zeros(n, m));
+    }
+    let (u, r) = real_schur(a)?;
+    let (v, s) = real_schur(b)?;
+    let f = u.transpose() * c * &v;
+    let y = sweep(r.as_ref(), s.as_ref(), f.as_ref())?;
+    Ok(&u * &y * v.transpose())
+}
+
+/// A backward-stable solve leaves a residual of a few eps times `scale` (the size of the equation's
+/// terms); far more means the Schur forms or the block solves went wrong, i.e. the equation is nearly
+/// singular (`why`).
+fn check_residual(what: &str, res: MatRef<'_, f64>, scale: f64, why: &str) -> Result<()> {
+    if fro(res) <= 1e-8 * scale.max(f64::MIN_POSITIVE) {
+        return Ok(());
+    }
+    Err(Error::Numerical(format!(
+        "{what}: residual {:.1e} relative to {scale:.1e} (ill-conditioned: {why})",
+        fro(res)
+    )))
+}
+
+/// The `p×q` block equation in Kronecker form, `K vec(Y) = vec(rhs)` with `K[dk p + di][dl p + dj] =
+/// entry(di, dj, dk, dl)` (column-major `vec`), solved by [`solve_small`].
+fn solve_block(
+    p: usize,
+    q: usize,
+    entry: impl Fn(usize, usize, usize, usize) -> f64,
+    mut rhs: [f64; 4],
+    scale: f64,
+) -> Result<[f64; 4]> {
+    let mut k = [[0.0f64; 4]; 4];
+    for dk in 0..q {
+        for di in 0..p {
+            for dl in 0..q {
+                for dj in 0..p {
+                    k[dk * p + di][dl * p + dj] = entry(di, dj, dk, dl);
                 }
             }
         }
     }
-    let x = &u * &y * v.transpose();
-    let res = a * &x * b - &x - c;
-    let sc = (fro(a) * fro(b) + 1.0) * fro(x.as_ref()) + fro(c);
-    if !(fro(res.as_ref()) <= 1e-8 * sc.max(f64::MIN_POSITIVE)) {
-        return Err(Error::Numerical(format!(
-            "stein: residual {:.1e} relative to {:.1e} (ill-conditioned: an eigenvalue product near 1)",
-            fro(res.as_ref()),
-            sc
-        )));
+    solve_small(&mut k, &mut rhs, p * q, scale)
+}
+
+/// Writes the solved block `vec(Y_ik)` (column-major) into `y` at rows `i0..i0+p`, columns `k0..k0+q`.
+fn put_block(y: &mut Mat<f64>, (i0, p): (usize, usize), (k0, q): (usize, usize), sol: &[f64; 4]) {
+    for dk in 0..q {
+        for di in 0..p {
+            y[(i0 + di, k0 + dk)] = sol[dk * p + di];
+        }
     }
-    Ok(x)
 }
 
 fn check_finite(what: &str, m: MatRef<'_, f64>) -> Result<()> {
@@ -270,27 +318,15 @@ pub(crate) fn sylvester_ref(
     b: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
 ) -> Result<Mat<f64>> {
-    check_equation("sylvester", a, b, c)?;
-    let (n, m) = (a.nrows(), b.nrows());
-    if n == 0 || m == 0 {
-        return Ok(Mat::zeros(n, m));
-    }
-    let (u, r) = real_schur(a)?;
-    let (v, s) = real_schur(b)?;
-    let f = u.transpose() * c * &v;
-    let y = quasi_triangular_sylvester(r.as_ref(), s.as_ref(), f.as_ref())?;
-    let x = &u * &y * v.transpose();
-    // a backward-stable solve leaves a residual of a few eps (||A|| + ||B||) ||X||; far more means the
-    // computed Schur forms or the block solves went wrong
+    let x = on_schur_forms("sylvester", a, b, c, quasi_triangular_sylvester)?;
     let res = a * &x + &x * b - c;
     let scale = (fro(a) + fro(b)) * fro(x.as_ref()) + fro(c);
-    if !(fro(res.as_ref()) <= 1e-8 * scale.max(f64::MIN_POSITIVE)) {
-        return Err(Error::Numerical(format!(
-            "sylvester: residual {:.1e} relative to {:.1e} (ill-conditioned: A and -B nearly share an eigenvalue)",
-            fro(res.as_ref()),
-            scale
-        )));
-    }
+    check_residual(
+        "sylvester",
+        res.as_ref(),
+        scale,
+        "A and -B nearly share an eigenvalue",
+    )?;
     Ok(x)
 }
 
@@ -346,31 +382,13 @@ fn quasi_triangular_sylvester(
                     rhs[dk * p + di] = v;
                 }
             }
-            // (I_q ⊗ R_ii + S_kk^T ⊗ I_p), column-major vec: entry (dk*p+di, dl*p+dj)
-            let d = p * q;
-            let mut k = [[0.0f64; 4]; 4];
-            for dk in 0..q {
-                for di in 0..p {
-                    for dl in 0..q {
-                        for dj in 0..p {
-                            let mut v = 0.0;
-                            if dk == dl {
-                                v += r[(i0 + di, i0 + dj)];
-                            }
-                            if di == dj {
-                                v += s[(k0 + dl, k0 + dk)];
-                            }
-                            k[dk * p + di][dl * p + dj] = v;
-                        }
-                    }
-                }
-            }
-            let sol = solve_small(&mut k, &mut rhs, d, scale)?;
-            for dk in 0..q {
-                for di in 0..p {
-                    y[(i0 + di, k0 + dk)] = sol[dk * p + di];
-                }
-            }
+            // (I_q ⊗ R_ii + S_kk^T ⊗ I_p)
+            let entry = |di: usize, dj: usize, dk: usize, dl: usize| {
+                (if dk == dl { r[(i0 + di, i0 + dj)] } else { 0.0 })
+                    + if di == dj { s[(k0 + dl, k0 + dk)] } else { 0.0 }
+            };
+            let sol = solve_block(p, q, entry, rhs, scale)?;
+            put_block(&mut y, (i0, p), (k0, q), &sol);
         }
     }
     Ok(y)
