@@ -410,6 +410,26 @@ pub enum Cmd {
         #[arg(long, default_value = "truncate")]
         method: BalredArg,
     },
+    /// H∞ synthesis from a design file: a generalized plant's matrices (`[plant] a b c d nmeas ncon`) or a
+    /// mixed-sensitivity problem (`[mixsyn] g w1 w2 w3`); γ, the central controller, the closed loop's
+    /// norm recomputed and its stability (docs/design-files.md, "Robust-control files").
+    Hinfsyn {
+        /// The design file (TOML, at most 4 MiB).
+        file: std::path::PathBuf,
+        /// Also write results.json and the singular-value figure into this directory.
+        #[arg(short = 'o', long = "out")]
+        out: Option<std::path::PathBuf>,
+    },
+    /// PID+Q design from a design file (seed 001 §6–§8): the PID (given or from LQ), the free parameter Q
+    /// by H∞ synthesis (nominal performance recovery, eq. 92, or model matching, eq. 88), the assembled
+    /// controller, its balanced reduction with the loop checked, and Tustin (docs/design-files.md).
+    Pidq {
+        /// The design file (TOML, at most 4 MiB).
+        file: std::path::PathBuf,
+        /// Also write results.json and the figures (controller gains, σ̄ against γ) into this directory.
+        #[arg(short = 'o', long = "out")]
+        out: Option<std::path::PathBuf>,
+    },
     /// Sweep a design over a parameter: `sweep pole-placement --plant EXPR --from-hz A --to-hz B`.
     Sweep {
         /// What to sweep.

@@ -257,17 +257,7 @@ pub const MAX_FILE_BYTES: usize = 4 * 1024 * 1024;
 
 /// Runs a design file; returns the results and a one-line summary, or an error naming the problem.
 pub fn run(path: &Path, out: &Path) -> Result<(Value, String), DesignError> {
-    use std::io::Read;
-    let file = std::fs::File::open(path)
-        .map_err(|x| DesignError::Input(format!("cannot read {}: {x}", path.display())))?;
-    let mut bytes = Vec::new();
-    // a design file is text of a few kB; a pipe or /dev/zero has no length to check beforehand
-    file.take(MAX_FILE_BYTES as u64 + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|x| DesignError::Input(format!("cannot read {}: {x}", path.display())))?;
-    let text = String::from_utf8(bytes).map_err(|_| {
-        DesignError::Input(format!("cannot read {}: not UTF-8 text", path.display()))
-    })?;
+    let text = crate::robust::read_text(path)?;
     let report = build(&text, &path.display().to_string())?;
     report.write(out)?;
     let summary = format!(

@@ -1,5 +1,6 @@
 //! seigyo's shared front-end layer, used by the command line and the studio: design files and their
-//! reports ([`design`]), generated runtime code ([`codegen`]), numbers and parameters in text ([`text`]).
+//! reports ([`design`]), generated runtime code ([`codegen`]), the robust-control design
+//! files ([`robust`]), numbers and parameters in text ([`text`]).
 //! It computes no control theory itself: every number comes from the `seigyo` core, every figure from
 //! `seigyo-plot`.
 
@@ -7,4 +8,5 @@ pub mod codegen;
 pub mod design;
 mod figures;
 mod page;
+pub mod robust;
 pub mod text;

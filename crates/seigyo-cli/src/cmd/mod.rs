@@ -127,6 +127,8 @@ pub fn run(cmd: Cmd) -> Out {
             order,
             method,
         } => robust::balred_cmd(&model, order, method),
+        Cmd::Hinfsyn { file, out } => robust::hinfsyn_cmd(&file, out.as_deref()),
+        Cmd::Pidq { file, out } => robust::pidq_cmd(&file, out.as_deref()),
         Cmd::Sweep {
             what,
             plant,

@@ -1,5 +1,5 @@
 //! Matrix equations and robust-control commands: `lyap`, `sylvester`, `care`, `dare`, `lqr`, `norm`,
-//! `balred`. The core solves and checks each equation (residual, stabilization) and computes each norm and
+//! `balred`, and the design files `hinfsyn`, `pidq` (read and written by `seigyo_report::robust`). The core solves and checks each equation (residual, stabilization) and computes each norm and
 //! reduction; this module reads the matrices or the model and formats the answers.
 
 use serde_json::{Value, json};
@@ -277,4 +277,25 @@ pub(super) fn balred_cmd(m: &SsModel, order: usize, method: BalredArg) -> Out {
             fmt(r.error_bound)
         ),
     ))
+}
+
+fn design_failure(e: seigyo_report::design::DesignError) -> Failure {
+    Failure::new(
+        crate::output::Kind::DesignFile {
+            input: e.is_input(),
+        },
+        e.to_string(),
+    )
+}
+
+pub(super) fn hinfsyn_cmd(file: &std::path::Path, out: Option<&std::path::Path>) -> Out {
+    seigyo_report::robust::hinfsyn(file, out)
+        .map(|(json, text)| Output::new(json, text))
+        .map_err(design_failure)
+}
+
+pub(super) fn pidq_cmd(file: &std::path::Path, out: Option<&std::path::Path>) -> Out {
+    seigyo_report::robust::pidq(file, out)
+        .map(|(json, text)| Output::new(json, text))
+        .map_err(design_failure)
 }

@@ -41,7 +41,7 @@ use crate::error::{Error, Result};
 const MAX_DIM: usize = 200;
 /// Relative symmetry tolerance for `Q`, `R`, `G`: `|M_ij - M_ji| <= SYM_TOL ||M||_F`.
 const SYM_TOL: f64 = 1e-12;
-/// A Hamiltonian eigenvalue with `|Re λ| <= AXIS_TOL ||H||_F` counts as on the imaginary axis (the same,
+/// A Hamiltonian eigenvalue with `|Re λ| <= AXIS_TOL ||H||_F` (`H` balanced: its `G` and `Q` blocks scaled to equal norms) counts as on the imaginary axis (the same,
 /// relative to 1, for the moduli of symplectic eigenvalues and the unit circle).
 pub const AXIS_TOL: f64 = 1e-9;
 /// `[W12; W22 + I]` with reciprocal condition (pivoted QR) below this is rank deficient: the stable
@@ -109,7 +109,7 @@ pub enum GcareOutcome {
     ImaginaryAxis {
         /// The smallest `|Re λ|` over the Hamiltonian's eigenvalues (unscaled).
         distance: f64,
-        /// `||H||_F`, for scale.
+        /// `||H||_F` of the balanced Hamiltonian (`G` and `Q` scaled to equal norms), for scale.
         hamiltonian_norm: f64,
     },
     /// The Hamiltonian has no eigenvalue on the axis, but its stable invariant subspace is not the graph
@@ -314,7 +314,14 @@ pub(crate) fn gcare_core(
             };
         }
     }
-    let h_norm = (fro(a) * fro(a) * 2.0 + ng * ng + nq * nq).sqrt();
+    // The scale of the axis tests: `||H||_F` of the balanced Hamiltonian, `inf_alpha ||[A, -alpha G;
+    // -Q/alpha, -A^T]||_F = sqrt(2 |A|^2 + 2 |G| |Q|)` (the off-diagonal blocks at equal norms; just
+    // `sqrt(2) |A|` when `G` or `Q` is 0, the block-triangular case whose eigenvalues are those of `A` and
+    // `-A^T` exactly). Eigenvalues are invariant under the scaling, so this is the size their rounding
+    // scales with; the unbalanced norm overstates it when `|G|` and `|Q|` differ by decades (an H∞ filter
+    // Riccati with a small regularizing noise `eps` has `|G| ~ 1/eps^2`, a poorly scaled realization `|C|
+    // ~ 1e4`) and calls a slow but genuine closed-loop pole "on the axis".
+    let h_norm = (fro(a) * fro(a) * 2.0 + 2.0 * ng * nq).sqrt();
     let on_axis = || -> Result<GcareOutcome> {
         let h = Mat::<f64>::from_fn(n2, n2, |i, j| match (i < n, j < n) {
             (true, true) => a[(i, j)],
@@ -331,6 +338,9 @@ pub(crate) fn gcare_core(
             hamiltonian_norm: h_norm,
         })
     };
+    if ng == 0.0 {
+        return lyapunov_case(a, q, h_norm, want_inertia, on_axis);
+    }
     let mut zi = vec![0.0; n2 * n2];
     let mut piv = vec![0usize; n2];
     let mut col = vec![0.0; n2];
@@ -467,6 +477,46 @@ pub(crate) fn gcare_core(
         min_eigenvalue,
         norm: xnorm,
         iterations,
+    }))
+}
+
+/// `G = 0` (a control or disturbance channel that is absent or zero, as in an H∞ model-matching problem
+/// with a static `V`): the equation is the Lyapunov equation `A^T X + X A + Q = 0`, the closed loop is `A`
+/// itself, and a stabilizing solution exists exactly when `A` is Hurwitz. Solved by Bartels–Stewart
+/// directly: the sign iteration would find `X` only to its own rounding, which for `Q = 0` (`X = 0`) is no
+/// relative accuracy at all.
+fn lyapunov_case(
+    a: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    h_norm: f64,
+    want_inertia: bool,
+    on_axis: impl Fn() -> Result<GcareOutcome>,
+) -> Result<GcareOutcome> {
+    let poles = eigenvalues(a)?;
+    let worst = poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
+    if worst >= -AXIS_TOL * h_norm {
+        if worst.abs() <= 1e-6 * h_norm.max(1e-300) {
+            return on_axis();
+        }
+        // an unstable mode that nothing can move: the stable subspace has no graph form
+        return Ok(GcareOutcome::NotAGraph { rcond: 0.0 });
+    }
+    let mut x = sylvester::lyap_ref(a.transpose(), q)?;
+    symmetrize(&mut x);
+    let g = Mat::<f64>::zeros(a.nrows(), a.nrows());
+    let (_, rel) = care_residual(a, g.as_ref(), q, x.as_ref());
+    let (min_eigenvalue, norm) = if want_inertia {
+        sym_extreme_eigenvalues(x.as_ref())?
+    } else {
+        (f64::NAN, f64::NAN)
+    };
+    Ok(GcareOutcome::Stabilizing(Gcare {
+        x: Matrix::from_mat(x),
+        relative_residual: rel,
+        closed_loop_poles: poles,
+        min_eigenvalue,
+        norm,
+        iterations: 0,
     }))
 }
 

@@ -530,6 +530,57 @@ fn hinf_core(
     Ok((lb, peak, iterations))
 }
 
+/// The singular values of a continuous model's frequency response, MATLAB's and python-control's `sigma`:
+/// for each `w` (rad/s) the `min(p, m)` singular values of `G(jw)`, nonincreasing (not finite at a pole on
+/// the axis). By the real embedding `[[Re G, −Im G], [Im G, Re G]]`, whose singular values are those of
+/// `G`, each twice (faer's real SVD).
+///
+/// ```
+/// use seigyo::robust::sigma;
+/// use seigyo::ss::StateSpace;
+/// // G = diag(1/(s+1), 2/(s+2)): at w = 1, |G11| = 1/sqrt(2), |G22| = 2/sqrt(5)
+/// let g = StateSpace::new("-1 0; 0 -2".parse()?, "1 0; 0 2".parse()?, "1 0; 0 1".parse()?, "0 0; 0 0".parse()?)?;
+/// let s = sigma(&g, &[1.0])?;
+/// assert!((s[0][0] - 2.0 / 5f64.sqrt()).abs() < 1e-14 && (s[0][1] - 0.5f64.sqrt()).abs() < 1e-14);
+/// # Ok::<(), seigyo::Error>(())
+/// ```
+pub fn sigma(sys: &StateSpace, w: &[f64]) -> Result<Vec<Vec<f64>>> {
+    let (p, m) = (sys.noutputs(), sys.ninputs());
+    let k = p.min(m);
+    let mut out = Vec::with_capacity(w.len());
+    let mut e = Mat::<f64>::zeros(2 * p, 2 * m);
+    for &om in w {
+        if !om.is_finite() {
+            return Err(Error::InvalidInput(format!(
+                "sigma: the frequency {om} is not finite"
+            )));
+        }
+        let g = sys.eval_jw(om);
+        let finite = (0..p).all(|i| {
+            (0..m).all(|j| {
+                let z = g[(i, j)];
+                z.re.is_finite() && z.im.is_finite()
+            })
+        });
+        if !finite {
+            out.push(vec![f64::INFINITY; k]);
+            continue;
+        }
+        for i in 0..p {
+            for j in 0..m {
+                let z = g[(i, j)];
+                e[(i, j)] = z.re;
+                e[(i + p, j + m)] = z.re;
+                e[(i, j + m)] = -z.im;
+                e[(i + p, j)] = z.im;
+            }
+        }
+        let sv = linalg::singular_values(e.as_ref())?;
+        out.push(sv.iter().step_by(2).take(k).copied().collect());
+    }
+    Ok(out)
+}
+
 /// The H2 norm: continuous `‖G‖2 = sqrt(trace(C P C^T))` with the controllability Gramian `P`
 /// (`A P + P A^T + B B^T = 0`; the energy of the impulse response `sqrt(int_0^inf ‖C e^{At} B‖_F^2 dt)`),
 /// which is finite only for `D = 0`: a nonzero `D` gives `f64::INFINITY` (the impulse response has a
