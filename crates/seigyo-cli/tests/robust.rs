@@ -250,3 +250,282 @@ fn robust_refusals() {
     );
     refused(&["dare", "--a", "1 0; 0 1", "--b", "1", "--q", "1"], 2, "");
 }
+
+fn root(p: &str) -> String {
+    format!("{}/../../{p}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn seed001() -> serde_json::Value {
+    let t =
+        std::fs::read_to_string(root("crates/seigyo/tests/fixtures/seed001_pidq.json")).unwrap();
+    serde_json::from_str(&t).unwrap()
+}
+
+fn nums(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| match r.as_array() {
+            Some(row) => row.iter().map(|x| x.as_f64().unwrap()).collect::<Vec<_>>(),
+            None => vec![r.as_f64().unwrap()],
+        })
+        .collect()
+}
+
+/// Complex numbers as `{re, im}` objects (the conventions') or `[re, im]` pairs (the fixtures'), sorted.
+fn roots(v: &serde_json::Value) -> Vec<(f64, f64)> {
+    let mut r: Vec<(f64, f64)> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|z| match z.as_array() {
+            Some(p) => (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()),
+            None => (z["re"].as_f64().unwrap(), z["im"].as_f64().unwrap()),
+        })
+        .collect();
+    r.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    r
+}
+
+/// `examples/robust/seed001_crane_pdq.toml` end to end (seed 001 §7): the LQ gain, `K0` and eig(A_K) are the fixture's
+/// truths (not the seed's printed `K_q` and eig(A_K), which come from swapped channels: tests/seed001.rs), γ of
+/// the regularized (92) brackets the fixture's Riccati optimum, the PD+Q and the 3rd-order reduced loops are
+/// stable, the reduced controller keeps the PD's direct part, and the Tustin matrices are in bilin.m's
+/// realization; `-o DIR` writes results.json and both figures.
+#[test]
+fn pidq_crane_example() {
+    let f = seed001();
+    let dir = std::env::temp_dir().join(format!("seigyo-pidq-crane-{}", std::process::id()));
+    let ex = root("examples/robust/seed001_crane_pdq.toml");
+    let j = json(&["pidq", &ex, "-o", dir.to_str().unwrap()]);
+    let lq = nums(&j["lq"]["k"]);
+    for (x, y) in lq
+        .iter()
+        .zip(nums(&f["crane"]["lq_gain_u_equals_minus_kx"]["value"]))
+    {
+        assert!((x - y).abs() < 1e-6 * y.abs(), "{lq:?}");
+    }
+    for (x, y) in nums(&j["k0"])
+        .iter()
+        .zip(nums(&f["crane"]["k0_true"]["value"]))
+    {
+        assert!((x - y).abs() < 1e-6 * y.abs());
+    }
+    let (ev, want) = (
+        roots(&j["eig_a_k"]),
+        roots(&f["crane"]["eig_ak_true"]["value"]),
+    );
+    assert_eq!(ev.len(), want.len());
+    for (a, b) in ev.iter().zip(&want) {
+        assert!((a.0 - b.0).abs() + (a.1 - b.1).abs() < 1e-6 * (1.0 + b.0.abs() + b.1.abs()));
+    }
+    let p = &j["problem"];
+    let g = p["gamma"].as_f64().unwrap();
+    let want = f["crane"]["npr_gamma_opt_regularized"]["value"][0]["gamma_opt"]
+        .as_f64()
+        .unwrap();
+    assert!(p["gamma_lower"].as_f64().unwrap() <= want && want <= g && g / want - 1.0 < 1e-4);
+    assert!((p["norm_q_zero"].as_f64().unwrap() - 0.7).abs() < 1e-6);
+    assert_eq!(j["pidq"]["stable"], true);
+    let r = &j["reduced"];
+    assert_eq!(
+        (r["order"].as_u64(), &r["stable"]),
+        (Some(3), &serde_json::json!(true))
+    );
+    assert!(r["error"].as_f64().unwrap() <= r["error_bound"].as_f64().unwrap());
+    let d = nums(&r["controller"]["d"]);
+    let k0 = nums(&j["k0"]);
+    assert!((d[0] - k0[0]).abs() < 1e-9 * k0[0].abs() && (d[1] - k0[1]).abs() < 1e-9 * k0[1].abs());
+    assert_eq!(j["discrete"]["scaling"], "bilin");
+    assert_eq!(j["discrete"]["of"], "reduced");
+    // bilin.m: D_d = D + (T/2) C M B, the same as c2d's; A_d = M (I + A T/2) is 3x3
+    assert_eq!(mat(&j["discrete"]["controller"]["a"]).len(), 3);
+    for name in ["results.json", "controller_gains.svg", "problem_sigma.svg"] {
+        let t = std::fs::read_to_string(dir.join(name)).unwrap();
+        assert!(t.len() > 500, "{name}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    // the text form names what was found
+    let (code, out, err) = seigyo(&["pidq", &ex]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("reduced: order 3, nominal loop stable") && out.contains("eps = 0.01"),
+        "{out}"
+    );
+}
+
+/// `examples/robust/seed001_manipulator_frsc.toml` (§8): the printed K0 and Q analysed in the FRSC; the norms with
+/// Q = 0 and with the printed Q are the fixture's sweeps (its labels swapped, tests/seed001.rs).
+#[test]
+fn pidq_manipulator_example() {
+    let f = seed001();
+    let n = &f["manipulator"]["frsc_norms"]["value"];
+    let j = json(&[
+        "pidq",
+        &root("examples/robust/seed001_manipulator_frsc.toml"),
+    ]);
+    let p = &j["problem"];
+    assert_eq!(p["given_q"], true);
+    let (q0, qs) = (
+        n["q_zero"].as_f64().unwrap(),
+        n["q_corrected_sign_flipped"].as_f64().unwrap(),
+    );
+    assert!((p["norm_q_zero"].as_f64().unwrap() / q0 - 1.0).abs() < 2e-3);
+    assert!((p["closed_loop_norm"].as_f64().unwrap() / qs - 1.0).abs() < 2e-3);
+    let (ev, want) = (
+        roots(&j["eig_a_k"]),
+        roots(&f["manipulator"]["eig_ak_k0_printed"]["value"]),
+    );
+    for (a, b) in ev.iter().zip(&want) {
+        assert!((a.0 - b.0).abs() + (a.1 - b.1).abs() < 1e-6 * (1.0 + b.0.abs() + b.1.abs()));
+    }
+    assert_eq!(j["pidq"]["stable"], true);
+}
+
+/// `examples/robust/hinf_sp_2_11_mixsyn.toml`: γ = 0.923430 (RobustAndOptimalControl.jl's value for Skogestad &
+/// Postlethwaite Example 2.11 with W_u = 0.1), the loop stable, every plant check passed.
+#[test]
+fn hinfsyn_mixsyn_example() {
+    let dir = std::env::temp_dir().join(format!("seigyo-hinf-{}", std::process::id()));
+    let j = json(&[
+        "hinfsyn",
+        &root("examples/robust/hinf_sp_2_11_mixsyn.toml"),
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    let g = j["gamma"].as_f64().unwrap();
+    assert!((g / 0.923430 - 1.0).abs() < 3e-4, "{g}");
+    assert_eq!(j["stable"], true);
+    assert!(
+        j["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|c| c["passed"] == true)
+    );
+    assert!(j["closed_loop_norm"].as_f64().unwrap() <= g * (1.0 + 1e-6));
+    assert!(dir.join("hinf_sigma.svg").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Bad design files: each a message naming the problem, exit 2 for the file's mistake and 1 for a problem
+/// without an answer, no panic.
+#[test]
+fn pidq_hinfsyn_refusals() {
+    let dir = std::env::temp_dir().join(format!("seigyo-pidq-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let crane = std::fs::read_to_string(root("examples/robust/seed001_crane_pdq.toml")).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let cases = [
+        // γ below the optimum (0.6999 at eps = 1e-2)
+        (write("low.toml", &crane.replace("\neps = 1e-2\n", "\neps = 1e-2\ngamma = 0.5\n")), 2, "below the optimum"),
+        // no measurement noise: D21 = 0
+        (write("eps0.toml", &crane.replace("\neps = 1e-2\n", "\neps = 0\n")), 2, "set problem.eps > 0"),
+        // a PD that does not stabilize: the LQ replaced by destabilizing gains
+        (
+            write(
+                "unstab.toml",
+                &crane.replace(
+                    "lq = { q = [[100, 0, 0, 0], [0, 100, 0, 0], [0, 0, 10, 0], [0, 0, 0, 10]], r = [[10]] }",
+                    "kp = [[-5.18, -3.16]]\nkd = [[-0.378, -0.428]]",
+                ),
+            ),
+            2,
+            "does not stabilize",
+        ),
+        // mismatched matrices
+        (write("dims.toml", &crane.replace("b = [[0], [0], [4.1326], [1.5069]]", "b = [[0], [4.1326]]")), 2, "B"),
+        // ragged rows
+        (write("ragged.toml", &crane.replace("c = [[1, 0, 0, 0], [0, 1, 0, 0]]", "c = [[1, 0, 0, 0], [0, 1]]")), 2, "row"),
+        // an unknown key, with its line
+        (write("key.toml", &crane.replace("\neps = 1e-2\n", "\nepsilon = 1e-2\n")), 2, "unknown field `epsilon`"),
+        // TOML syntax
+        (write("syntax.toml", "[plant\na = 1"), 2, "syntax.toml"),
+        // (88) on a plant with integrators: no Riccati solution, said why (exit 1: no answer)
+        (
+            write("mm.toml", &crane.replace("kind = \"npr\"", "kind = \"model-matching\"")),
+            1,
+            "pole on the imaginary axis",
+        ),
+        // a missing file
+        (dir.join("none.toml").to_str().unwrap().to_string(), 2, "cannot read"),
+    ];
+    for (file, code, msg) in &cases {
+        refused(&["pidq", file], *code, msg);
+    }
+    let h = [
+        (
+            write(
+                "h_both.toml",
+                "[mixsyn]\ng = \"1/(s+1)\"\nw1 = \"1\"\n[plant]\na = [[-1]]\nb = [[1, 1]]\nc = [[1], [1]]\nd = [[0, 1], [1, 0]]\nnmeas = 1\nncon = 1\n",
+            ),
+            2,
+            "exactly one of",
+        ),
+        (
+            write(
+                "h_unstab.toml",
+                "[plant]\na = [[1]]\nb = [[1, 0]]\nc = [[1], [1]]\nd = [[0, 1], [1, 0]]\nnmeas = 1\nncon = 1\n",
+            ),
+            2,
+            "not stabilizable",
+        ),
+        (
+            write(
+                "h_low.toml",
+                "[plant]\na = [[-1]]\nb = [[1, 1]]\nc = [[1], [0], [1]]\nd = [[0, 0], [0, 1], [1, 0]]\nnmeas = 1\nncon = 1\n[options]\ngamma = 0.6\n",
+            ),
+            2,
+            "condition (ii) fails",
+        ),
+        (
+            write(
+                "h_nmeas.toml",
+                "[plant]\na = [[-1]]\nb = [[1, 1]]\nc = [[1], [1]]\nd = [[0, 1], [1, 0]]\nnmeas = 0\nncon = 1\n",
+            ),
+            2,
+            "nmeas = 0",
+        ),
+        (
+            write("h_expr.toml", "[mixsyn]\ng = \"1/(s+\"\nw1 = \"1\"\n"),
+            2,
+            "mixsyn.g",
+        ),
+    ];
+    for (file, code, msg) in &h {
+        refused(&["hinfsyn", file], *code, msg);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every file in `examples/robust/` runs (`hinf_*` through `hinfsyn`, the others through `pidq`) and gives a
+/// stable loop, so that an example added there is exercised even before a test checks its numbers.
+#[test]
+fn every_robust_example_runs() {
+    let mut ran = 0;
+    for e in std::fs::read_dir(root("examples/robust")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().and_then(|x| x.to_str()) != Some("toml") {
+            continue;
+        }
+        let name = p.file_name().unwrap().to_str().unwrap().to_string();
+        let cmd = if name.starts_with("hinf_") {
+            "hinfsyn"
+        } else {
+            "pidq"
+        };
+        let j = json(&[cmd, p.to_str().unwrap()]);
+        let stable = if cmd == "hinfsyn" {
+            j["stable"] == true
+        } else {
+            j["pid"]["stable"] == true && j["pidq"]["stable"] != false
+        };
+        assert!(stable, "{name}");
+        ran += 1;
+    }
+    assert!(ran >= 3, "{ran}");
+}

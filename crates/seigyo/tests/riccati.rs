@@ -759,3 +759,112 @@ fn errors_by_kind_and_message() {
         &["G must be symmetric"],
     );
 }
+
+/// `G = 0`: the equation is the Lyapunov equation `A^T X + X A + Q = 0`, with a stabilizing solution exactly
+/// when `A` is Hurwitz. 300 random problems (n 1..12, A from `random_problem`: 78 stable, the rest with an unstable mode):
+/// stable A gives `Stabilizing` with X equal to `lyap(A^T, Q)` (an independent call of the Lyapunov solver,
+/// checked by its own residual) to 1e-10 relative and `A`'s eigenvalues as the closed-loop poles; any
+/// unstable A is refused. `Q = 0` with stable A (the X∞ of an H∞ model-matching problem) gives X = 0
+/// exactly.
+#[test]
+fn gcare_without_g_is_a_lyapunov_equation() {
+    let mut rnd = rng(0x0005_eed0_f000_06a0);
+    let (mut stable, mut unstable) = (0, 0);
+    for trial in 0..300 {
+        let n = 1 + trial % 12;
+        let p = random_problem(&mut rnd, n, 1, trial, false);
+        let g = Matrix::zeros(n, n);
+        let hurwitz =
+            p.a.eigenvalues()
+                .unwrap()
+                .iter()
+                .all(|z| z.re < -1e-9 * fro(&p.a));
+        let out = gcare(&p.a, &g, &p.q).unwrap();
+        match (hurwitz, out) {
+            (true, GcareOutcome::Stabilizing(s)) => {
+                stable += 1;
+                let want = seigyo::linalg::lyap(&p.a.transpose(), &p.q).unwrap();
+                // the reference's own residual, so that the comparison is against a checked truth
+                let res = &(&(&p.a.transpose() * &want) + &(&want * &p.a)) + &p.q;
+                assert!(
+                    fro(&res) <= 1e-11 * (2.0 * fro(&p.a) * fro(&want) + fro(&p.q)),
+                    "trial {trial}: lyap residual"
+                );
+                assert!(
+                    rel_diff(&s.x, &want) < 1e-10,
+                    "trial {trial}: {}",
+                    rel_diff(&s.x, &want)
+                );
+                assert!(s.relative_residual < 1e-12, "trial {trial}");
+                let mut ev = p.a.eigenvalues().unwrap();
+                let mut cl = s.closed_loop_poles.clone();
+                ev.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
+                cl.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
+                for (x, y) in ev.iter().zip(&cl) {
+                    assert!((x - y).norm() <= 1e-12 * (1.0 + x.norm()), "trial {trial}");
+                }
+                // Q = 0: X = 0 exactly, accepted
+                let z = gcare(&p.a, &g, &Matrix::zeros(n, n)).unwrap();
+                let GcareOutcome::Stabilizing(z) = z else {
+                    panic!("trial {trial}: Q = 0 refused: {z:?}")
+                };
+                assert_eq!(fro(&z.x), 0.0, "trial {trial}");
+            }
+            (false, GcareOutcome::Stabilizing(_)) => {
+                panic!("trial {trial}: unstable A with G = 0 has no stabilizing solution")
+            }
+            (false, _) => unstable += 1,
+            (true, o) => panic!("trial {trial}: stable A refused: {o:?}"),
+        }
+    }
+    assert!(stable >= 60 && unstable >= 100, "{stable} {unstable}");
+}
+
+/// Scale invariance: `X` solves `(A, G, Q)` exactly when `X / k²` solves `(A, k² G, Q / k²)` (the equation
+/// divided by `k²`; the same closed loop `A − G X`). Over `k = 10^-4 .. 10^4` every random CARE problem must
+/// give the same verdict and `k² X_k = X_1` to 1e-7 relative — including problems with a slow closed-loop pole
+/// (a mode at `−1e-3` that `B` does not reach), which an axis test scaled by the unbalanced `||H||` (of
+/// order `k²` here) called "on the imaginary axis" (the crane's regularized H∞ filter Riccati, and the
+/// companion-form S&P Example 2.11 plant, were refused so).
+#[test]
+fn care_verdict_is_invariant_under_g_q_scaling() {
+    let mut rnd = rng(0x5ca1_e001);
+    let mut checked = 0;
+    for trial in 0..120 {
+        let n = 2 + trial % 7;
+        let mut p = random_problem(&mut rnd, n, 1 + trial % 2, trial, false);
+        if trial % 2 == 0 {
+            // an unreachable stable slow mode: the last state decoupled, A[n-1][n-1] = -1e-3, B's row 0
+            for j in 0..n {
+                p.a[(n - 1, j)] = 0.0;
+                p.a[(j, n - 1)] = 0.0;
+            }
+            p.a[(n - 1, n - 1)] = -1e-3;
+            for j in 0..p.b.ncols() {
+                p.b[(n - 1, j)] = 0.0;
+            }
+        }
+        let rinv = p.r.inverse(1e-12).unwrap();
+        let g = &(&p.b * &rinv) * &p.b.transpose();
+        let g = Matrix::from_fn(n, n, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
+        let base = gcare(&p.a, &g, &p.q).unwrap();
+        let GcareOutcome::Stabilizing(x1) = base else {
+            continue; // an unstabilizable draw: the verdict is tested below for the solvable ones
+        };
+        for e in [-4, -2, 2, 4] {
+            let k2 = 10f64.powi(2 * e);
+            let out = gcare(&p.a, &(&g * k2), &(&p.q * (1.0 / k2))).unwrap();
+            let GcareOutcome::Stabilizing(xk) = out else {
+                panic!("trial {trial}, k = 1e{e}: refused: {out:?}")
+            };
+            let back = &xk.x * k2;
+            assert!(
+                rel_diff(&back, &x1.x) < 1e-7,
+                "trial {trial}, k = 1e{e}: {}",
+                rel_diff(&back, &x1.x)
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked > 80, "{checked}");
+}
