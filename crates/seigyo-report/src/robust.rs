@@ -1,6 +1,6 @@
 //! The robust-control design files: `seigyo pidq FILE.toml` ([`seigyo::robust::PidqSpec`]) and
 //! `seigyo hinfsyn FILE.toml` ([`seigyo::robust::HinfSpec`]). The core designs; this module reads the
-//! file, writes `results.json` and the figures (controller gains as in seed 001 Figs. 33–34, the
+//! file, writes `results.json` and the figures (SVG and PNG: controller gains as in seed 001 Figs. 33–34, the
 //! closed-loop largest singular value against γ) when an output directory is given, and says what was
 //! found in a few lines.
 
@@ -12,7 +12,7 @@ use serde_json::Value;
 use seigyo::robust::{
     HinfDesign, HinfSpec, LoopOut, PidqDesign, PidqSpec, hinf_design, pidq_design,
 };
-use seigyo_plot::{Figure, LegendAt, Line, Panel, render_svg};
+use seigyo_plot::{Figure, LegendAt, Line, Panel, render_png, render_svg};
 
 use crate::design::{DesignError, MAX_FILE_BYTES};
 use crate::text::fmt;
@@ -56,6 +56,10 @@ fn write_out(out: &Path, json: &Value, figures: &[(String, Figure)]) -> Result<(
     for (name, fig) in figures {
         let svg = render_svg(fig).map_err(|e| DesignError::Compute(format!("{name}: {e}")))?;
         write(&format!("{name}.svg"), &svg)?;
+        let png = render_png(fig).map_err(|e| DesignError::Compute(format!("{name}: {e}")))?;
+        std::fs::write(out.join(format!("{name}.png")), png).map_err(|x| {
+            DesignError::Input(format!("cannot write {}: {x}", out.join(name).display()))
+        })?;
     }
     write(
         "results.json",
@@ -135,7 +139,7 @@ pub fn pidq_figures(d: &PidqDesign) -> Vec<(String, Figure)> {
             "problem_sigma".to_string(),
             Figure {
                 title: format!(
-                    "Problem ({}) closed loop: σ̄ against γ",
+                    "Problem ({}) closed loop: largest singular value against γ",
                     match p.kind {
                         seigyo::robust::PidqProblemKind::Npr =>
                             "eq. 92, nominal performance recovery",
@@ -228,7 +232,7 @@ pub fn hinf_figures(d: &HinfDesign) -> Vec<(String, Figure)> {
         y_label: "largest singular value (dB)".into(),
         log_x: true,
         lines: vec![Line::new(
-            "σ̄(T_zw)",
+            "σ_max(T_zw)",
             d.w_rad_s.clone(),
             db(&d.sigma_closed_loop),
         )],
@@ -242,7 +246,7 @@ pub fn hinf_figures(d: &HinfDesign) -> Vec<(String, Figure)> {
         y_label: "largest singular value (dB)".into(),
         log_x: true,
         lines: vec![Line::new(
-            "σ̄(K)",
+            "σ_max(K)",
             d.w_rad_s.clone(),
             db(&d.sigma_controller),
         )],

@@ -1,12 +1,14 @@
 //! Benchmarks of H∞ synthesis (issue 15: the crane problem <= 50 ms). Run:
 //! `cargo bench -p seigyo --bench hinf`. The plants are the fixture's (`tests/fixtures/hinf_python_control.json`,
 //! made by `make_hinf_python_control.py`): the crane lifter of seed 001 §7 in a 14-state S/KS/T
-//! mixed-sensitivity problem, and Skogestad & Postlethwaite's Example 2.11 (4 states).
+//! mixed-sensitivity problem, and Skogestad & Postlethwaite's Example 2.11 (4 states); and the seed's own crane
+//! problem, the nominal performance recovery (92) of `examples/robust/seed001_crane_pdq.toml` (eps = 1e-2,
+//! 10 states), alone and as the whole `pidq_design` chain (LQ, Q by hinfsyn, reduction, Tustin, curves).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // benches may unwrap (workspace lints: library code only)
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use seigyo::linalg::Matrix;
-use seigyo::robust::{HinfOptions, hinfsyn};
+use seigyo::robust::{HinfOptions, PidqSpec, hinfsyn, pidq_design};
 use seigyo::ss::StateSpace;
 use std::hint::black_box;
 
@@ -58,9 +60,47 @@ fn bench(c: &mut Criterion) {
     }
 }
 
+fn crane_npr(c: &mut Criterion) {
+    let spec: PidqSpec = serde_json::from_value(serde_json::json!({
+        "plant": {
+            "a": [[0, 0, 1, 0], [0, 0, 0, 1], [-27.408, 0, -0.081831, -41.326], [-0.34977, 0, -0.0015097, -15.069]],
+            "b": [[0], [0], [4.1326], [1.5069]],
+            "c": [[1, 0, 0, 0], [0, 1, 0, 0]]
+        },
+        "pid": {"lq": {"q": [[100, 0, 0, 0], [0, 100, 0, 0], [0, 0, 10, 0], [0, 0, 0, 10]], "r": [[10]]}, "tau": 0.01},
+        "problem": {"kind": "npr", "w": "2.1*0.005*s/(0.005*s+1) * 100/(s+100)", "eps": 1e-2},
+        "reduce": {"order": 3},
+        "discretize": {"ts": 1.0 / 60.0, "scaling": "bilin"}
+    }))
+    .unwrap();
+    let d = pidq_design(&spec).unwrap();
+    eprintln!("pidq crane: γ = {}", d.problem.as_ref().unwrap().gamma);
+    c.bench_function("pidq_design_crane_npr_chain", |bb| {
+        bb.iter(|| pidq_design(black_box(&spec)).unwrap())
+    });
+    // the synthesis alone, on the same (92) plant
+    let gs = StateSpace::new(
+        spec.plant.model.a.clone(),
+        spec.plant.model.b.clone(),
+        spec.plant.model.c.clone(),
+        Matrix::zeros(2, 1),
+    )
+    .unwrap();
+    let pq =
+        seigyo::robust::PidQ::from_k0(&gs, &d.k0, 0.01, seigyo::robust::PidStructure::Pd).unwrap();
+    let w = StateSpace::from_tf(&"2.1*0.005*s/(0.005*s+1) * 100/(s+100)".parse().unwrap()).unwrap();
+    let npr = pq
+        .npr_plant(&w, &StateSpace::gain(Matrix::identity(1)).unwrap(), 1e-2)
+        .unwrap();
+    let opts = HinfOptions::default();
+    c.bench_function("hinfsyn_crane_npr_10_states", |bb| {
+        bb.iter(|| hinfsyn(black_box(npr.system()), npr.ny(), npr.nu(), &opts).unwrap())
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20);
-    targets = bench
+    targets = bench, crane_npr
 }
 criterion_main!(benches);

@@ -1,13 +1,14 @@
 //! Seed 001 §7 (crane lifter) and §8 (two-link manipulator), the linear parts, with every printed number
 //! that does not reproduce named and explained (`docs/dev/seed001-pidq.md`; checked in `tests/seed001.rs`).
-//! Run with `cargo run -p seigyo --example seed001_pidq`.
+//! Run with `cargo run -p seigyo --example seed001_pidq`. The whole PD+Q design chain (Q by H∞ synthesis,
+//! reduction, Tustin) is `seigyo pidq examples/robust/seed001_crane_pdq.toml` (`robust::pidq_design`).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // examples may unwrap (workspace lints: library code only)
 
 use seigyo::C64;
 use seigyo::discrete::{BilinearScaling, Method, c2d_ss};
 use seigyo::linalg::Matrix;
-use seigyo::robust::{PidGains, PidQ, PidStructure, lqr};
-use seigyo::ss::{FeedbackSign, StateSpace};
+use seigyo::robust::{PidGains, PidQ, PidStructure, hinfnorm, lqr};
+use seigyo::ss::{FeedbackSign, Sampling, StateSpace};
 
 fn m(s: &str) -> Matrix {
     s.parse().unwrap()
@@ -208,39 +209,9 @@ fn main() {
         ("printed Q (acts on ŷ − y)", -&q),
     ] {
         let mw = (&pqm.input_loop(&qq).unwrap() * &w).unwrap();
-        let peak = (0..2000)
-            .map(|i| 10f64.powf(-2.0 + 9.0 * i as f64 / 1999.0))
-            .map(|om| mw.eval(C64::new(0.0, om)).unwrap().singular_values_c())
-            .fold(0.0, f64::max);
+        let peak = hinfnorm(&mw, Sampling::Continuous).unwrap().value;
         println!(
             "  FRSC ‖(T1 − T2 Q T3) W1‖∞ with {lab}: {peak:.4e} (≪ γ = 1: the 1e-5 in W1 makes it vacuous)"
         );
-    }
-}
-
-/// The largest singular value of a complex matrix by power iteration on `G^H G`.
-trait SigmaMax {
-    fn singular_values_c(&self) -> f64;
-}
-impl SigmaMax for Matrix<C64> {
-    fn singular_values_c(&self) -> f64 {
-        let (p, q) = (self.nrows(), self.ncols());
-        let mut x = vec![C64::new(1.0, 0.3); q];
-        let mut lam = 0.0;
-        for _ in 0..60 {
-            let y: Vec<C64> = (0..p)
-                .map(|r| (0..q).map(|c| self[(r, c)] * x[c]).sum())
-                .collect();
-            let z: Vec<C64> = (0..q)
-                .map(|c| (0..p).map(|r| self[(r, c)].conj() * y[r]).sum())
-                .collect();
-            let n = z.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
-            if n == 0.0 {
-                return 0.0;
-            }
-            lam = n / x.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
-            x = z.into_iter().map(|v| v / n).collect();
-        }
-        lam.sqrt()
     }
 }
