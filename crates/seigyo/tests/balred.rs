@@ -270,7 +270,7 @@ fn residualization_keeps_dc_gain() {
 }
 
 /// A non-minimal input: a 4-state system with 3 uncontrollable and 2 unobservable states appended (and
-/// hidden by a similarity): 5 Hankel singular values are zero (below HSV_ZERO_RTOL σ_1), balreal returns the
+/// hidden by a similarity): 5 Hankel singular values are zero (below 1e-12 σ_1, far below HSV_ZERO_RTOL), balreal returns the
 /// 4-state minimal balanced realization with the same transfer function, and balred refuses order 5.
 #[test]
 fn non_minimal_input() {
@@ -317,6 +317,9 @@ fn non_minimal_input() {
         let vi = v.inverse(1e-6).unwrap();
         let sys = StateSpace::new(&(&vi * &a) * &v, &vi * &b, &c * &v, g.d().clone()).unwrap();
         let s = hsvd(&sys, sampling(discrete)).unwrap();
+        // Hammarling's factors: a zero σ is at rounding level (measured <= 1.1e-13 σ_1 over these cases; the
+        // eigendecomposition factors gave up to 1.2e-6 σ_1 on case 15, an uncontrollable mode at |z| = 0.9985)
+        assert!(s[4] <= 1e-12 * s[0], "case {k}: {:e}", s[4] / s[0]);
         assert!(s[3] > 1e-6 * s[0], "case {k}: {s:?}");
         assert!(
             s[4..].iter().all(|x| *x <= HSV_ZERO_RTOL * s[0]),

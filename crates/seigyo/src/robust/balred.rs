@@ -5,8 +5,8 @@
 //!
 //! **Square-root method** (Laub, Heath, Paige & Ward, IEEE TAC 32, 1987; Tombs & Postlethwaite, Int. J.
 //! Control 46, 1987): with square-root factors `P = R R^T`, `Q = L L^T` of the Gramians
-//! ([`crate::robust::gram_factor`]: rank-revealing, so `R` is `n × k_c` and `L` is `n × k_o` for a
-//! non-minimal system) and the SVD `L^T R = W Σ V^T`, the Hankel singular values are the diagonal of `Σ`
+//! ([`crate::robust::gram_factor`]: Hammarling's, `n × n`, accurate to `eps ||R||` so that the zero
+//! singular values of a non-minimal system come out at rounding level) and the SVD `L^T R = W Σ V^T`, the Hankel singular values are the diagonal of `Σ`
 //! (`σ_i = sqrt(λ_i(P Q))`, padded with zeros to `n`), and for the `k` singular values above
 //! [`HSV_ZERO_RTOL`]` σ_1`, `T = R V_k Σ_k^{-1/2}` (`n × k`), `T_i = Σ_k^{-1/2} W_k^T L^T` (`k × n`,
 //! `T_i T = I_k`) give the balanced realization `(T_i A T, T_i B, C T, D)` whose Gramians both equal
@@ -31,7 +31,7 @@
 
 use faer::{Mat, MatRef};
 
-use super::gramian::{Gramians, Want, is_discrete, sqrt_factor};
+use super::gramian::{Gramians, is_discrete};
 use super::norms::hinfnorm;
 use crate::error::{Error, Result};
 use crate::linalg::{self, Matrix};
@@ -136,7 +136,7 @@ pub fn balreal(sys: &StateSpace, sampling: Sampling) -> Result<Balanced> {
 /// `2 sum_{i>r} σ_i`.
 ///
 /// Square-root method (Laub, Heath, Paige & Ward, IEEE TAC 32, 1987; Tombs & Postlethwaite, Int. J.
-/// Control 46, 1987): with the rank-revealing factors `P = R R^T`, `Q = L L^T` ([`crate::robust::gram_factor`])
+/// Control 46, 1987): with Hammarling's factors `P = R R^T`, `Q = L L^T` ([`crate::robust::gram_factor`])
 /// and the SVD `L^T R = W Σ V^T`, `T = R V_r Σ_r^{-1/2}`, `T_i = Σ_r^{-1/2} W_r^T L^T` and the reduced
 /// model `(T_i A T, T_i B, C T, D)` (truncation, Moore, IEEE TAC 26, 1981). Residualization (singular
 /// perturbation, Liu & Anderson, Int. J. Control 50, 1989) keeps `x_1 = T_i x` and sets `x_2' = 0`
@@ -239,14 +239,7 @@ impl SquareRoot {
     fn new(sys: &StateSpace, sampling: Sampling) -> Result<Self> {
         let discrete = is_discrete(sampling)?;
         let n = sys.nstates();
-        let g = Gramians::new(sys, sampling, Want::Both)?;
-        let (Some(p), Some(q)) = (g.p, g.q) else {
-            return Err(Error::Numerical(
-                "balred: the Gramians were not computed".into(),
-            ));
-        };
-        let r = sqrt_factor(p.as_ref())?;
-        let l = sqrt_factor(q.as_ref())?;
+        let (r, l) = Gramians::factors(sys, sampling)?;
         let mut hsv = vec![0.0; n];
         let (w, v, rank) = if r.ncols() == 0 || l.ncols() == 0 {
             (Mat::zeros(l.ncols(), 0), Mat::zeros(r.ncols(), 0), 0)

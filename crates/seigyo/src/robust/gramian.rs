@@ -17,17 +17,17 @@
 //! [`crate::linalg::lyap`] computes two Schur forms per equation (four for both Gramians), which the
 //! balanced-reduction speed target cannot afford.
 //!
-//! **Square-root factors** ([`gram_factor`]): the symmetric eigendecomposition `W = V Λ V^T` (faer), the
-//! eigenvalues `λ_i <= n eps λ_max` (rounding of a semidefinite Gramian, including the negative ones)
-//! dropped, and `L = V_k Λ_k^{1/2}` (`n × k`, `k` the numerical rank, columns by decreasing `λ`), so that
-//! `W ≈ L L^T` with `L` of full column rank. Chosen over Hammarling's method (which computes a triangular
-//! Cholesky factor directly, SLICOT `SB03OD`) because it is short, handles semidefinite (non-minimal)
-//! Gramians by construction and gives a rank-revealing, rectangular factor that the square-root balancing
-//! of [`crate::robust::balreal`] uses as it is. Its price: a tiny eigenvalue is only known to about
-//! `n eps λ_max`, so its square root (and a Hankel singular value built from it) to about
-//! `sqrt(n eps) sqrt(λ_max)`; Hammarling's factor is accurate to `eps ||L||`.
+//! **Square-root factors** ([`gram_factor`], and the square-root balancing of [`crate::robust::balreal`]):
+//! Hammarling's method (IMA J. Numer. Anal. 2, 1982; SLICOT `SB03OD` does the same), the factor computed
+//! directly on the Schur form without forming the Gramian (module `hammarling`), so that its small singular
+//! values are known to about `eps ||L||`: a zero Hankel singular value of a non-minimal system comes out at
+//! rounding level (`1e-14 σ_1`), where a factor taken from the computed Gramian by an eigendecomposition
+//! (this module's first method) is only accurate to `sqrt(eps)`, and gave `1e-6 σ_1` for an uncontrollable
+//! mode near the unit circle.
 
-use faer::{Mat, MatRef, Side};
+use faer::{Mat, MatRef};
+
+mod hammarling;
 
 use crate::error::{Error, Result};
 use crate::linalg::{C64, Matrix, schur};
@@ -81,34 +81,33 @@ pub fn gram(sys: &StateSpace, sampling: Sampling, kind: GramianKind) -> Result<M
         .ok_or_else(|| Error::Numerical("gram: the Gramian was not computed".into()))
 }
 
-/// A square-root factor `L` (`n × k`, `k` the numerical rank) of the Gramian, `W ≈ L L^T`
-/// (python-control's `gram(sys, 'cf')` and `'of'`, there a triangular Cholesky factor; here the factor of
-/// a symmetric eigendecomposition `W = V Λ V^T`, the eigenvalues `λ_i <= n eps λ_max` (the rounding of a
-/// semidefinite Gramian, negative ones included) dropped, `L = V_k Λ_k^{1/2}`, columns by decreasing `λ`;
-/// so a semidefinite Gramian of a non-minimal system has fewer than `n` columns). Fails as [`gram`].
-///
-/// Chosen over Hammarling's method (a triangular Cholesky factor computed directly, SLICOT `SB03OD`)
-/// because it is short, handles semidefinite Gramians by construction and is rank-revealing. Its price: a
-/// tiny eigenvalue is only known to about `n eps λ_max`, so a small Hankel singular value built from these
-/// factors is accurate only to about `sqrt(eps) σ_1` (measured: up to `1e-7 σ_1` against SLICOT), where
-/// Hammarling's factor gives about `eps σ_1`.
+/// The square-root factor `L` (`n × n`) of the Gramian, `W = L L^T` (python-control's `gram(sys, 'cf')`
+/// and `'of'`, MATLAB's `'cf'`), by Hammarling's method on the Schur form (module docs): computed without
+/// forming `W`, so that its small singular values, and the Hankel singular values built from them, are
+/// accurate to about `eps ||L||` — a semidefinite Gramian of a non-minimal system gives singular values of
+/// `L` at rounding level, not at `sqrt(eps)`. Fails as [`gram`].
 ///
 /// ```
 /// use seigyo::robust::{GramianKind, gram, gram_factor};
 /// use seigyo::ss::{Sampling, StateSpace};
-/// // two states, the second neither reached nor seen: P has rank 1, so L has one column
+/// // two states, the second neither reached nor seen: P has rank 1, so L has one zero singular value
 /// let g = StateSpace::from_rows(
 ///     &[vec![-1.0, 0.0], vec![0.0, -2.0]], &[vec![1.0], vec![0.0]], &[vec![1.0, 0.0]], &[vec![0.0]],
 /// )?;
 /// let l = gram_factor(&g, Sampling::Continuous, GramianKind::Controllability)?;
-/// assert_eq!(l.shape(), (2, 1));
+/// assert_eq!(l.shape(), (2, 2));
+/// let sv = l.singular_values()?;
+/// assert!((sv[0] - 0.5f64.sqrt()).abs() < 1e-15 && sv[1] == 0.0);
 /// let p = gram(&g, Sampling::Continuous, GramianKind::Controllability)?;
 /// assert!((&(&l * &l.transpose()) - &p).norm_max() < 1e-15);
 /// # Ok::<(), seigyo::Error>(())
 /// ```
 pub fn gram_factor(sys: &StateSpace, sampling: Sampling, kind: GramianKind) -> Result<Matrix> {
-    let w = gram(sys, sampling, kind)?;
-    sqrt_factor(w.as_ref()).map(Matrix::from_mat)
+    let (r, l) = Gramians::factors(sys, sampling)?;
+    Ok(Matrix::from_mat(match kind {
+        GramianKind::Controllability => r,
+        GramianKind::Observability => l,
+    }))
 }
 
 /// Which Gramians to compute.
@@ -116,7 +115,6 @@ pub fn gram_factor(sys: &StateSpace, sampling: Sampling, kind: GramianKind) -> R
 pub(crate) enum Want {
     P,
     Q,
-    Both,
 }
 
 impl From<GramianKind> for Want {
@@ -256,6 +254,32 @@ impl Gramians {
             None
         };
         Ok(Gramians { p, q })
+    }
+}
+
+impl Gramians {
+    /// The square-root factors `P = R R^T`, `Q = L L^T` (each `n × n`) by Hammarling's method
+    /// ([`hammarling::factor`]) on one real Schur form of `A`, `Q`'s through the index reversal as in
+    /// [`Gramians::from_parts`]; the residual of `R R^T` and `L L^T` in the original equations checked.
+    pub(crate) fn factors(sys: &StateSpace, sampling: Sampling) -> Result<(Mat<f64>, Mat<f64>)> {
+        let discrete = is_discrete(sampling)?;
+        let (a, b, c) = (sys.a().as_ref(), sys.b().as_ref(), sys.c().as_ref());
+        let n = a.nrows();
+        if n == 0 {
+            return Ok((Mat::zeros(0, 0), Mat::zeros(0, 0)));
+        }
+        let (u, t) = schur(sys.a())?;
+        let (u, t) = (u.as_ref(), t.as_ref());
+        check_stable(&quasi_triangular_eigenvalues(t), discrete, "a Gramian")?;
+        let r = hammarling::factor(u, t, b, discrete)?;
+        let tr = Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
+        let uj = Mat::from_fn(n, n, |i, j| u[(i, n - 1 - j)]);
+        let l = hammarling::factor(uj.as_ref(), tr.as_ref(), c.transpose(), discrete)?;
+        let p = &r * r.transpose();
+        check_lyap_residual(a, p.as_ref(), (b * b.transpose()).as_ref(), discrete, false)?;
+        let q = &l * l.transpose();
+        check_lyap_residual(a, q.as_ref(), (c.transpose() * c).as_ref(), discrete, true)?;
+        Ok((r, l))
     }
 }
 
@@ -486,26 +510,6 @@ fn solve_small(
     Ok(out)
 }
 
-/// The rank-revealing square-root factor of a symmetric positive semidefinite matrix (module docs):
-/// `L = V_k Λ_k^{1/2}`, eigenvalues above `n eps λ_max` kept, by decreasing eigenvalue.
-pub(crate) fn sqrt_factor(w: MatRef<'_, f64>) -> Result<Mat<f64>> {
-    let n = w.nrows();
-    if n == 0 {
-        return Ok(Mat::zeros(0, 0));
-    }
-    let e = w
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| Error::Numerical(format!("Gramian factor: eigensolver failed: {e:?}")))?;
-    let (vecs, vals) = (e.U(), e.S().column_vector());
-    let lmax = (0..n).map(|i| vals[i]).fold(0.0, f64::max);
-    let cut = n as f64 * f64::EPSILON * lmax;
-    // nondecreasing order from faer: keep from the top
-    let keep: Vec<usize> = (0..n).rev().filter(|&i| vals[i] > cut).collect();
-    Ok(Mat::from_fn(n, keep.len(), |i, j| {
-        vecs[(i, keep[j])] * vals[keep[j]].sqrt()
-    }))
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
@@ -537,8 +541,11 @@ mod tests {
             };
             let b = Mat::from_fn(n, 2, |_, _| lcg(&mut s));
             let c = Mat::from_fn(3, n, |_, _| lcg(&mut s));
-            let g = Gramians::from_parts(a.as_ref(), b.as_ref(), c.as_ref(), discrete, Want::Both)
+            let gp = Gramians::from_parts(a.as_ref(), b.as_ref(), c.as_ref(), discrete, Want::P)
                 .unwrap();
+            let gq = Gramians::from_parts(a.as_ref(), b.as_ref(), c.as_ref(), discrete, Want::Q)
+                .unwrap();
+            let g = Gramians { p: gp.p, q: gq.q };
             let am = Matrix::from_mat(a.clone());
             let bb = Matrix::from_mat(&b * b.transpose());
             let cc = Matrix::from_mat(c.transpose() * &c);
