@@ -58,6 +58,10 @@ fn bench(c: &mut Criterion) {
         b.iter(|| h2norm(black_box(&g20m), Sampling::Continuous).unwrap())
     });
     let g50 = system(50, 2, 2, 3);
+    // the real Schur form both Gramians share (Francis double-shift QR, linalg/schur.rs)
+    c.bench_function("schur_50x50", |b| {
+        b.iter(|| seigyo::linalg::schur(black_box(g50.a())).unwrap())
+    });
     c.bench_function("hsvd_50_states", |b| {
         b.iter(|| hsvd(black_box(&g50), Sampling::Continuous).unwrap())
     });

@@ -21,6 +21,7 @@
 
 mod matrix;
 mod riccati;
+mod schur;
 mod sylvester;
 
 pub(crate) use faer::{Mat, MatRef};

@@ -226,7 +226,8 @@ fn gramian_kronecker(a: &Matrix, b: &Matrix) -> Matrix {
 }
 
 /// H2, continuous: 200 systems (n ≤ 10, MIMO), against `sqrt(trace(C P C^T))` with `P` from the
-/// Kronecker form; relative 1e-8. D ≠ 0 gives ∞.
+/// Kronecker form; relative `1e-13 (1 + ||A||_F / d)` (`d` the distance of the nearest pole to the axis: the
+/// equation's conditioning; 1e-12 for a well-conditioned system). D ≠ 0 gives ∞.
 #[test]
 fn h2_continuous_against_kronecker() {
     let mut r = Rng(0x154e_0004);
@@ -238,8 +239,18 @@ fn h2_continuous_against_kronecker() {
         let cpc = &(sys.c() * &pk) * &sys.c().transpose();
         let want = (0..p).map(|i| cpc[(i, i)]).sum::<f64>().sqrt();
         let got = h2norm(&sys, Sampling::Continuous).unwrap();
+        // the Lyapunov equation's conditioning ~ ||A||_F / d, d the nearest pole's distance to the axis (both
+        // the Kronecker reference and the Schur-form solver err in proportion); measured at most 0.11 of
+        // this tolerance (case 116: d = 2.3e-4, ||A|| = 292)
+        let dist = sys
+            .poles()
+            .unwrap()
+            .iter()
+            .map(|z| -z.re)
+            .fold(f64::INFINITY, f64::min);
+        let tol = 1e-13 * (1.0 + sys.a().norm_fro() / dist);
         assert!(
-            (got - want).abs() <= 1e-8 * want,
+            (got - want).abs() <= tol * want,
             "case {k} (n {n}): {got} vs {want}"
         );
         let with_d = StateSpace::new(

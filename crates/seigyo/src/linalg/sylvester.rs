@@ -1,11 +1,14 @@
 //! The real Schur form and the Sylvester and Lyapunov equations solved on it (Bartels–Stewart).
 //!
 //! - [`schur`]: `A = U T U^T` with `U` orthogonal and `T` upper quasi-triangular (1×1 blocks for real
-//!   eigenvalues, 2×2 blocks for complex pairs). faer 0.24 keeps its Schur routines private but makes its
-//!   QZ algorithm public (`docs/dev/faer-schur.md`): QZ on the pencil `(A, I)` gives `A = Q S Z^T`,
-//!   `I = Q R Z^T` with `S` quasi-triangular and `R` upper triangular, so `Z^T = R^-1 Q^T` and
-//!   `A = Q (S R^-1) Q^T` — a similarity by the orthogonal `Q` onto the quasi-triangular `S R^-1`. The
-//!   residual `||A - U T U^T||` is checked (QZ reports no failure to converge).
+//!   eigenvalues, 2×2 blocks in LAPACK's standard form for complex pairs), by Householder reduction to
+//!   Hessenberg form and the Francis double-shift QR iteration of LAPACK's `DLAHQR` (hand-written in
+//!   `linalg/schur.rs`: faer 0.24 has no public Schur form, `docs/dev/faer-schur.md`). Should that
+//!   iteration hit its limit, faer's public QZ algorithm on the pencil `(A, I)` is the fallback: it gives
+//!   `A = Q S Z^T`, `I = Q R Z^T` with `S` quasi-triangular and `R` upper triangular, so `Z^T = R^-1 Q^T`
+//!   and `A = Q (S R^-1) Q^T` — a similarity by the orthogonal `Q` onto the quasi-triangular `S R^-1`; its
+//!   residual `||A - U T U^T||` is checked (QZ reports no failure to converge); its 2×2 blocks are not in
+//!   standard form.
 //! - [`sylvester`]: `A X + X B = C` (MATLAB's `sylvester(A, B, C)`), by Bartels & Stewart (Comm. ACM 15,
 //!   1972, Algorithm 432): with `A = U R U^T`, `B = V S V^T` and `F = U^T C V`, the quasi-triangular
 //!   equation `R Y + Y S = F` is solved block by block — for each block column `k` of `S` (left to right)
@@ -37,9 +40,11 @@ use crate::error::{Error, Result};
 const MAX_DIM: usize = 2000;
 
 /// The real Schur form `A = U T U^T` of a square matrix (MATLAB's `[U, T] = schur(A)`): `U` orthogonal,
-/// `T` upper quasi-triangular with its complex-conjugate eigenvalue pairs in 2×2 blocks (not normalised to
-/// LAPACK's standard form); the eigenvalues appear in no particular order. Fails when `A` is not square or
-/// not finite, or when the QZ iteration did not converge (the residual is checked).
+/// `T` upper quasi-triangular with its complex-conjugate eigenvalue pairs in 2×2 blocks in LAPACK's standard
+/// form `[[a, b], [c, a]]`, `b c < 0` (real eigenvalues always in 1×1 blocks); the eigenvalues appear in no
+/// particular order. Computed by the Francis double-shift QR iteration (LAPACK `DLAHQR`), with faer's QZ
+/// on `(A, I)` as the fallback (module docs; its 2×2 blocks are not standardized). Fails when `A` is not square or not finite, or when neither
+/// iteration converged.
 ///
 /// ```
 /// use seigyo::linalg::{Matrix, schur};
@@ -469,6 +474,22 @@ pub(crate) fn real_schur(a: MatRef<'_, f64>) -> Result<(Mat<f64>, Mat<f64>)> {
     if n == 0 {
         return Ok((Mat::zeros(0, 0), Mat::zeros(0, 0)));
     }
+    let flat: Vec<f64> = (0..n * n).map(|k| a[(k % n, k / n)]).collect();
+    match super::schur::francis_schur(&flat, n) {
+        Ok((u, t)) => {
+            let u = Mat::from_fn(n, n, |i, j| u[i + j * n]);
+            let t = Mat::from_fn(n, n, |i, j| t[i + j * n]);
+            Ok((u, t))
+        }
+        // the QR iteration hit its limit: QZ on (A, I) is the fallback
+        Err(_) => qz_schur(a),
+    }
+}
+
+/// The real Schur form by faer's public QZ on the pencil `(A, I)` (module docs): the fallback of
+/// [`real_schur`] when the Francis iteration does not converge. `A` is square, finite and nonempty.
+pub(super) fn qz_schur(a: MatRef<'_, f64>) -> Result<(Mat<f64>, Mat<f64>)> {
+    let n = a.nrows();
     let mut s = a.to_owned();
     // B = I is already upper triangular, as the generalized Hessenberg reduction requires
     let mut rr = Mat::<f64>::identity(n, n);
