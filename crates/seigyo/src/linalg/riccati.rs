@@ -465,17 +465,28 @@ pub(crate) fn gcare_core(
             });
         }
     }
-    let (min_eigenvalue, xnorm) = if want_inertia {
+    stabilizing(x, rel, poles, want_inertia, iterations)
+}
+
+/// The accepted solution, with `X`'s extreme eigenvalues when the inertia is wanted.
+fn stabilizing(
+    x: Mat<f64>,
+    relative_residual: f64,
+    closed_loop_poles: Vec<C64>,
+    want_inertia: bool,
+    iterations: usize,
+) -> Result<GcareOutcome> {
+    let (min_eigenvalue, norm) = if want_inertia {
         sym_extreme_eigenvalues(x.as_ref())?
     } else {
         (f64::NAN, f64::NAN)
     };
     Ok(GcareOutcome::Stabilizing(Gcare {
         x: Matrix::from_mat(x),
-        relative_residual: rel,
-        closed_loop_poles: poles,
+        relative_residual,
+        closed_loop_poles,
         min_eigenvalue,
-        norm: xnorm,
+        norm,
         iterations,
     }))
 }
@@ -505,19 +516,7 @@ fn lyapunov_case(
     symmetrize(&mut x);
     let g = Mat::<f64>::zeros(a.nrows(), a.nrows());
     let (_, rel) = care_residual(a, g.as_ref(), q, x.as_ref());
-    let (min_eigenvalue, norm) = if want_inertia {
-        sym_extreme_eigenvalues(x.as_ref())?
-    } else {
-        (f64::NAN, f64::NAN)
-    };
-    Ok(GcareOutcome::Stabilizing(Gcare {
-        x: Matrix::from_mat(x),
-        relative_residual: rel,
-        closed_loop_poles: poles,
-        min_eigenvalue,
-        norm,
-        iterations: 0,
-    }))
+    stabilizing(x, rel, poles, want_inertia, 0)
 }
 
 /// `Res = A^T X + X A - X G X + Q` and its size relative to the terms.
