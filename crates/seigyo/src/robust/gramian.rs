@@ -6,24 +6,18 @@
 //! - Discrete (`A` Schur-stable): `A P A^T - P + B B^T = 0`, `A^T Q A - Q + C^T C = 0`, i.e.
 //!   `P = sum_k A^k B B^T (A^T)^k`.
 //!
-//! Both Gramians come from **one** real Schur form `A = U T U^T` ([`crate::linalg::schur`]): with
-//! `F = U^T B B^T U`, `P = U X U^T` where `T X + X T^T + F = 0` (or `T X T^T - X + F = 0`); with the
-//! index reversal `J` (`J_ij = δ_{i, n-1-j}`), `T' = J T^T J` is upper quasi-triangular again, and
-//! `Q = U J Z J U^T` where `T' Z + Z T'^T + J U^T C^T C U J = 0`. The quasi-triangular equations are solved
-//! by the Bartels–Stewart block recurrence (Bartels & Stewart, Comm. ACM 15, 1972; for the Stein form
-//! Barraud, IEEE TAC 22, 1977), only the blocks on and below the diagonal (the solution is symmetric),
-//! with `p×q` block systems (`p, q ∈ {1, 2}`) in Kronecker form solved by complete pivoting. The residual
-//! of the original equation is checked. Hand-written: faer has no Lyapunov solver, and the crate's
+//! Both Gramians come from **one** real Schur form `A = U T U^T` ([`crate::linalg::schur`]) through their
+//! square-root factors `P = R R^T`, `Q = L L^T`, computed by Hammarling's method (IMA J. Numer. Anal. 2,
+//! 1982; the Stein form: Syst. Control Lett. 17, 1991; SLICOT `SB03OD` does the same) directly on the Schur
+//! form without forming the Gramian (module `hammarling`, the recurrences derived there); `Q`'s through the
+//! index reversal `J` (`J_ij = δ_{i, n-1-j}`), `A^T = (U J) T' (U J)^T` with `T' = J T^T J` upper
+//! quasi-triangular again. The residual of each Gramian in its original equation is checked. The factor's
+//! small singular values are known to about `eps ||L||`, so a zero Hankel singular value of a non-minimal
+//! system comes out at rounding level (`1e-14 σ_1`), where a factor taken from a computed Gramian by an
+//! eigendecomposition (this module's first method) is only accurate to `sqrt(eps)` and gave `1e-6 σ_1` for
+//! an uncontrollable mode near the unit circle. Hand-written: faer has no Lyapunov solver, and the crate's
 //! [`crate::linalg::lyap`] computes two Schur forms per equation (four for both Gramians), which the
 //! balanced-reduction speed target cannot afford.
-//!
-//! **Square-root factors** ([`gram_factor`], and the square-root balancing of [`crate::robust::balreal`]):
-//! Hammarling's method (IMA J. Numer. Anal. 2, 1982; SLICOT `SB03OD` does the same), the factor computed
-//! directly on the Schur form without forming the Gramian (module `hammarling`), so that its small singular
-//! values are known to about `eps ||L||`: a zero Hankel singular value of a non-minimal system comes out at
-//! rounding level (`1e-14 σ_1`), where a factor taken from the computed Gramian by an eigendecomposition
-//! (this module's first method) is only accurate to `sqrt(eps)`, and gave `1e-6 σ_1` for an uncontrollable
-//! mode near the unit circle.
 
 use faer::{Mat, MatRef};
 
@@ -48,10 +42,9 @@ pub enum GramianKind {
 /// - continuous (`A` Hurwitz): `A P + P A^T + B B^T = 0`, `A^T Q + Q A + C^T C = 0`;
 /// - discrete (`A` Schur-stable): `A P A^T - P + B B^T = 0`, `A^T Q A - Q + C^T C = 0`.
 ///
-/// Both from one real Schur form `A = U T U^T` ([`crate::linalg::schur`]) and the Bartels–Stewart block
-/// recurrence on the quasi-triangular `T` (Bartels & Stewart, Comm. ACM 15, 1972; Stein form: Barraud,
-/// IEEE TAC 22, 1977), the observability equation through the index reversal `T' = J T^T J`; the
-/// residual of the original equation is checked (relative `1e-9`). Fails with [`Error::Unsupported`] naming the pole when the system is not stable (a Gramian of
+/// Both from one real Schur form `A = U T U^T` ([`crate::linalg::schur`]) as `R R^T` and `L L^T` of
+/// Hammarling's factors ([`gram_factor`], module docs); the residual of the original equation is checked
+/// (relative `1e-9`). Fails with [`Error::Unsupported`] naming the pole when the system is not stable (a Gramian of
 /// an unstable system is not the integral above), [`Error::InvalidInput`] for a bad sample time.
 ///
 /// ```
@@ -208,7 +201,8 @@ impl Gramians {
         )
     }
 
-    /// [`Gramians::new`] on faer views.
+    /// [`Gramians::new`] on faer views: `P = R R^T`, `Q = L L^T` from Hammarling's factors
+    /// ([`factor_parts`]), the residual of each in its original equation checked.
     pub(crate) fn from_parts(
         a: MatRef<'_, f64>,
         b: MatRef<'_, f64>,
@@ -216,82 +210,83 @@ impl Gramians {
         discrete: bool,
         want: Want,
     ) -> Result<Self> {
-        let n = a.nrows();
-        if n == 0 {
-            return Ok(Gramians {
-                p: Some(Mat::zeros(0, 0)),
-                q: Some(Mat::zeros(0, 0)),
-            });
-        }
-        let (u, t) = schur(&Matrix::from_mat(a.to_owned()))?;
-        let (u, t) = (u.as_ref(), t.as_ref());
-        check_stable(&quasi_triangular_eigenvalues(t), discrete, "a Gramian")?;
-        let p = if want != Want::Q {
-            // F = (U^T B)(U^T B)^T
-            let ub = u.transpose() * b;
-            let f = &ub * ub.transpose();
-            let x = quasi_triangular_lyap(t, f.as_ref(), discrete)?;
-            let p = u * &x * u.transpose();
-            let bb = b * b.transpose();
-            check_lyap_residual(a, p.as_ref(), bb.as_ref(), discrete, false)?;
-            Some(p)
-        } else {
-            None
+        let (r, l) = factor_parts(a, b, c, discrete, want != Want::Q, want != Want::P)?;
+        let p = match r {
+            Some(r) => {
+                let p = &r * r.transpose();
+                check_lyap_residual(a, p.as_ref(), (b * b.transpose()).as_ref(), discrete, false)?;
+                Some(p)
+            }
+            None => None,
         };
-        let q = if want != Want::P {
-            // T' = J T^T J, F' = J (C U)^T (C U) J
-            let tr = Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
-            let cu = c * u;
-            let cuj = Mat::from_fn(cu.nrows(), n, |i, j| cu[(i, n - 1 - j)]);
-            let f = cuj.transpose() * &cuj;
-            let z = quasi_triangular_lyap(tr.as_ref(), f.as_ref(), discrete)?;
-            let y = Mat::from_fn(n, n, |i, j| z[(n - 1 - i, n - 1 - j)]);
-            let q = u * &y * u.transpose();
-            let cc = c.transpose() * c;
-            check_lyap_residual(a, q.as_ref(), cc.as_ref(), discrete, true)?;
-            Some(q)
-        } else {
-            None
+        let q = match l {
+            Some(l) => {
+                let q = &l * l.transpose();
+                check_lyap_residual(a, q.as_ref(), (c.transpose() * c).as_ref(), discrete, true)?;
+                Some(q)
+            }
+            None => None,
         };
         Ok(Gramians { p, q })
     }
 }
 
+/// Hammarling's square-root factors `P = R R^T` (when `want_p`) and `Q = L L^T` (when `want_q`), each
+/// `n × n`, on one real Schur form `A = U T U^T`; `Q`'s through the index reversal `J` (`J_ij =
+/// δ_{i, n-1-j}`): `A^T = (U J) T' (U J)^T` with `T' = J T^T J` upper quasi-triangular again. Fails for an
+/// unstable `A` (naming the pole).
+pub(crate) fn factor_parts(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    discrete: bool,
+    want_p: bool,
+    want_q: bool,
+) -> Result<(Option<Mat<f64>>, Option<Mat<f64>>)> {
+    let n = a.nrows();
+    if n == 0 {
+        return Ok((
+            want_p.then(|| Mat::zeros(0, 0)),
+            want_q.then(|| Mat::zeros(0, 0)),
+        ));
+    }
+    let (u, t) = schur(&Matrix::from_mat(a.to_owned()))?;
+    let (u, t) = (u.as_ref(), t.as_ref());
+    check_stable(&quasi_triangular_eigenvalues(t), discrete, "a Gramian")?;
+    let r = if want_p {
+        Some(hammarling::factor(u, t, b, discrete)?)
+    } else {
+        None
+    };
+    let l = if want_q {
+        let tr = Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
+        let uj = Mat::from_fn(n, n, |i, j| u[(i, n - 1 - j)]);
+        Some(hammarling::factor(
+            uj.as_ref(),
+            tr.as_ref(),
+            c.transpose(),
+            discrete,
+        )?)
+    } else {
+        None
+    };
+    Ok((r, l))
+}
+
 impl Gramians {
     /// The square-root factors `P = R R^T`, `Q = L L^T` (each `n × n`) by Hammarling's method
-    /// ([`hammarling::factor`]) on one real Schur form of `A`, `Q`'s through the index reversal as in
-    /// [`Gramians::from_parts`]; the residual of `R R^T` and `L L^T` in the original equations checked.
+    /// ([`factor_parts`]), the residual of `R R^T` and `L L^T` in the original equations checked.
     pub(crate) fn factors(sys: &StateSpace, sampling: Sampling) -> Result<(Mat<f64>, Mat<f64>)> {
         let discrete = is_discrete(sampling)?;
         let (a, b, c) = (sys.a().as_ref(), sys.b().as_ref(), sys.c().as_ref());
-        let n = a.nrows();
-        if n == 0 {
-            return Ok((Mat::zeros(0, 0), Mat::zeros(0, 0)));
-        }
-        let (u, t) = schur(sys.a())?;
-        let (u, t) = (u.as_ref(), t.as_ref());
-        check_stable(&quasi_triangular_eigenvalues(t), discrete, "a Gramian")?;
-        let r = hammarling::factor(u, t, b, discrete)?;
-        let tr = Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
-        let uj = Mat::from_fn(n, n, |i, j| u[(i, n - 1 - j)]);
-        let l = hammarling::factor(uj.as_ref(), tr.as_ref(), c.transpose(), discrete)?;
+        let (Some(r), Some(l)) = factor_parts(a, b, c, discrete, true, true)? else {
+            return Err(Error::Numerical("Gramian factors: not computed".into()));
+        };
         let p = &r * r.transpose();
         check_lyap_residual(a, p.as_ref(), (b * b.transpose()).as_ref(), discrete, false)?;
         let q = &l * l.transpose();
         check_lyap_residual(a, q.as_ref(), (c.transpose() * c).as_ref(), discrete, true)?;
         Ok((r, l))
-    }
-}
-
-/// Symmetrizes in place.
-fn symmetrize(x: &mut Mat<f64>) {
-    let n = x.nrows();
-    for i in 0..n {
-        for j in 0..i {
-            let m = 0.5 * (x[(i, j)] + x[(j, i)]);
-            x[(i, j)] = m;
-            x[(j, i)] = m;
-        }
     }
 }
 
@@ -324,190 +319,6 @@ fn check_lyap_residual(
     Err(Error::Numerical(format!(
         "Gramian: Lyapunov residual {r:.1e} relative to {scale:.1e} (ill-conditioned: a pole close to the stability boundary)"
     )))
-}
-
-/// The diagonal blocks `(start, size)` of an upper quasi-triangular matrix.
-fn blocks(t: MatRef<'_, f64>) -> Vec<(usize, usize)> {
-    let n = t.nrows();
-    let mut out = Vec::with_capacity(n);
-    let mut i = 0;
-    while i < n {
-        if i + 1 < n && t[(i + 1, i)] != 0.0 {
-            out.push((i, 2));
-            i += 2;
-        } else {
-            out.push((i, 1));
-            i += 1;
-        }
-    }
-    out
-}
-
-/// `T X + X T^T + F = 0` (continuous) or `T X T^T - X + F = 0` (discrete) for upper quasi-triangular `T`
-/// and symmetric `F`: the blocks `X_ij` on and below the diagonal, block column `j` from the last to the
-/// first, block row `i >= j` from the last up, each mirrored to `X_ji` at once (module docs):
-///
-/// - continuous: `T_ii X_ij + X_ij T_jj^T = -F_ij - sum_{k>i} T_ik X_kj - sum_{l>j} X_il T_jl^T`;
-/// - discrete: with `V_i = sum_{l>j} X_il T_jl^T` and `M_k = V_k + X_kj T_jj^T`,
-///   `T_ii X_ij T_jj^T - X_ij = -F_ij - T_ii V_i - sum_{k>i} T_ik M_k`.
-pub(crate) fn quasi_triangular_lyap(
-    t: MatRef<'_, f64>,
-    f: MatRef<'_, f64>,
-    discrete: bool,
-) -> Result<Mat<f64>> {
-    let n = t.nrows();
-    let bl = blocks(t);
-    let mut x = Mat::<f64>::zeros(n, n);
-    // V and M of the current block column (discrete), n × 2
-    let mut v = vec![[0.0f64; 2]; n];
-    let mut mk = vec![[0.0f64; 2]; n];
-    let scale = fro(t) + 1.0;
-    for (jb, &(j0, q)) in bl.iter().enumerate().rev() {
-        for &(i0, p) in bl[jb..].iter().rev() {
-            let mut rhs = [0.0f64; 4];
-            if discrete {
-                // V_i (rows i0..i0+p) = sum_{l >= j0+q} X_il T_jl^T
-                for di in 0..p {
-                    for dk in 0..q {
-                        let mut s = 0.0;
-                        for l in j0 + q..n {
-                            s += x[(i0 + di, l)] * t[(j0 + dk, l)];
-                        }
-                        v[i0 + di][dk] = s;
-                    }
-                }
-                for di in 0..p {
-                    for dk in 0..q {
-                        let mut s = f[(i0 + di, j0 + dk)];
-                        for dj in 0..p {
-                            s += t[(i0 + di, i0 + dj)] * v[i0 + dj][dk];
-                        }
-                        for k in i0 + p..n {
-                            s += t[(i0 + di, k)] * mk[k][dk];
-                        }
-                        rhs[dk * p + di] = -s;
-                    }
-                }
-            } else {
-                for di in 0..p {
-                    for dk in 0..q {
-                        let (ii, jj) = (i0 + di, j0 + dk);
-                        let mut s = f[(ii, jj)];
-                        for k in i0 + p..n {
-                            s += t[(ii, k)] * x[(k, jj)];
-                        }
-                        for l in j0 + q..n {
-                            s += x[(ii, l)] * t[(jj, l)];
-                        }
-                        rhs[dk * p + di] = -s;
-                    }
-                }
-            }
-            // Kronecker form, column-major vec: K[dk p + di][dl p + dj]
-            let mut kk = [[0.0f64; 4]; 4];
-            for dk in 0..q {
-                for di in 0..p {
-                    for dl in 0..q {
-                        for dj in 0..p {
-                            let tii = t[(i0 + di, i0 + dj)];
-                            let tjj = t[(j0 + dk, j0 + dl)];
-                            kk[dk * p + di][dl * p + dj] = if discrete {
-                                tjj * tii - if dk == dl && di == dj { 1.0 } else { 0.0 }
-                            } else {
-                                (if dk == dl { tii } else { 0.0 })
-                                    + if di == dj { tjj } else { 0.0 }
-                            };
-                        }
-                    }
-                }
-            }
-            let y = solve_small(&mut kk, &mut rhs, p * q, scale, discrete)?;
-            for dk in 0..q {
-                for di in 0..p {
-                    let val = y[dk * p + di];
-                    x[(i0 + di, j0 + dk)] = val;
-                    x[(j0 + dk, i0 + di)] = val;
-                }
-            }
-            if discrete {
-                // M_i = V_i + X_ij T_jj^T
-                for di in 0..p {
-                    for dk in 0..q {
-                        let mut s = v[i0 + di][dk];
-                        for dl in 0..q {
-                            s += x[(i0 + di, j0 + dl)] * t[(j0 + dk, j0 + dl)];
-                        }
-                        mk[i0 + di][dk] = s;
-                    }
-                }
-            }
-        }
-    }
-    symmetrize(&mut x);
-    Ok(x)
-}
-
-/// `K y = b` for `d <= 4` by Gaussian elimination with complete pivoting; a pivot below `64 eps scale`
-/// means the equation is singular (two eigenvalues adding to zero, or multiplying to one).
-fn solve_small(
-    k: &mut [[f64; 4]; 4],
-    b: &mut [f64; 4],
-    d: usize,
-    scale: f64,
-    discrete: bool,
-) -> Result<[f64; 4]> {
-    let mut perm = [0usize, 1, 2, 3];
-    let tiny = 64.0 * f64::EPSILON * scale;
-    for c in 0..d {
-        let (mut pi, mut pj, mut best) = (c, c, -1.0);
-        for (i, row) in k.iter().enumerate().take(d).skip(c) {
-            for (j, xv) in row.iter().enumerate().take(d).skip(c) {
-                if xv.abs() > best {
-                    (pi, pj, best) = (i, j, xv.abs());
-                }
-            }
-        }
-        if best <= tiny {
-            return Err(Error::Unsupported(format!(
-                "Gramian: the Lyapunov equation is singular (two poles {} to working precision)",
-                if discrete {
-                    "with product 1"
-                } else {
-                    "adding up to zero"
-                }
-            )));
-        }
-        k.swap(c, pi);
-        b.swap(c, pi);
-        if pj != c {
-            for row in k.iter_mut() {
-                row.swap(c, pj);
-            }
-            perm.swap(c, pj);
-        }
-        for i in c + 1..d {
-            let l = k[i][c] / k[c][c];
-            if l != 0.0 {
-                for j in c..d {
-                    k[i][j] -= l * k[c][j];
-                }
-                b[i] -= l * b[c];
-            }
-        }
-    }
-    let mut y = [0.0f64; 4];
-    for c in (0..d).rev() {
-        let mut s = b[c];
-        for j in c + 1..d {
-            s -= k[c][j] * y[j];
-        }
-        y[c] = s / k[c][c];
-    }
-    let mut out = [0.0f64; 4];
-    for c in 0..d {
-        out[perm[c]] = y[c];
-    }
-    Ok(out)
 }
 
 #[cfg(test)]

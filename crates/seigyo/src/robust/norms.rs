@@ -1,10 +1,10 @@
-//! System norms: H2 from a Gramian, H∞ (L∞) by the Boyd–Balakrishnan / Bruinsma–Steinbuch
+//! System norms: H2 from a Gramian's square-root factor, H∞ (L∞) by the Boyd–Balakrishnan / Bruinsma–Steinbuch
 //! Hamiltonian iteration, for continuous and discrete MIMO state-space models (python-control's
 //! `norm(sys, 2)`, `norm(sys, inf)` and `linfnorm`; MATLAB's `norm(sys, 2)`, `norm(sys, Inf)`).
 
 use faer::{Mat, MatRef};
 
-use super::gramian::{Gramians, Want, check_stable, is_discrete, quasi_triangular_eigenvalues};
+use super::gramian::{check_stable, factor_parts, is_discrete, quasi_triangular_eigenvalues};
 use crate::error::{Error, Result};
 use crate::linalg::{self, C64, Matrix, schur};
 use crate::ss::{Sampling, StateSpace};
@@ -581,7 +581,7 @@ pub fn sigma(sys: &StateSpace, w: &[f64]) -> Result<Vec<Vec<f64>>> {
     Ok(out)
 }
 
-/// The H2 norm: continuous `‖G‖2 = sqrt(trace(C P C^T))` with the controllability Gramian `P`
+/// The H2 norm: continuous `‖G‖2 = sqrt(trace(C P C^T)) = ‖C R‖_F` with the controllability Gramian `P = R R^T` (Hammarling's factor, [`crate::robust::gram_factor`])
 /// (`A P + P A^T + B B^T = 0`; the energy of the impulse response `sqrt(int_0^inf ‖C e^{At} B‖_F^2 dt)`),
 /// which is finite only for `D = 0`: a nonzero `D` gives `f64::INFINITY` (the impulse response has a
 /// `D δ(t)` term). Discrete `‖G‖2 = sqrt(trace(C P C^T + D D^T))` (`A P A^T - P + B B^T = 0`,
@@ -615,15 +615,22 @@ pub fn h2norm(sys: &StateSpace, sampling: Sampling) -> Result<f64> {
         }
         return Ok(f64::INFINITY);
     }
-    let g = Gramians::new(sys, sampling, Want::P).map_err(|e| e.context("the H2 norm"))?;
-    let p =
-        g.p.ok_or_else(|| Error::Numerical("h2norm: no Gramian".into()))?;
-    let c = sys.c().as_ref();
-    let cp = c * &p;
+    // trace(C P C^T) = ||C R||_F^2 with Hammarling's factor P = R R^T (a sum of squares: never negative)
+    let (r, _) = factor_parts(
+        sys.a().as_ref(),
+        sys.b().as_ref(),
+        sys.c().as_ref(),
+        discrete,
+        true,
+        false,
+    )
+    .map_err(|e| e.context("the H2 norm"))?;
+    let r = r.ok_or_else(|| Error::Numerical("h2norm: no Gramian factor".into()))?;
+    let cr = sys.c().as_ref() * &r;
     let mut tr = 0.0;
-    for i in 0..c.nrows() {
-        for k in 0..c.ncols() {
-            tr += cp[(i, k)] * c[(i, k)];
+    for j in 0..cr.ncols() {
+        for i in 0..cr.nrows() {
+            tr += cr[(i, j)] * cr[(i, j)];
         }
     }
     if discrete {
