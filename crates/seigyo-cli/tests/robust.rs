@@ -451,6 +451,12 @@ fn pidq_hinfsyn_refusals() {
             1,
             "pole on the imaginary axis",
         ),
+        // a weight with a delay
+        (
+            write("delay.toml", &crane.replace("w = \"2.1*0.005*s/(0.005*s+1) * 100/(s+100)\"", "w = \"exp(-0.1*s)\"")),
+            2,
+            "a weight must be rational",
+        ),
         // a missing file
         (dir.join("none.toml").to_str().unwrap().to_string(), 2, "cannot read"),
     ];
@@ -494,6 +500,14 @@ fn pidq_hinfsyn_refusals() {
             write("h_expr.toml", "[mixsyn]\ng = \"1/(s+\"\nw1 = \"1\"\n"),
             2,
             "mixsyn.g",
+        ),
+        (
+            write(
+                "h_delay.toml",
+                "[mixsyn]\ng = \"exp(-s)/(s+1)\"\nw1 = \"1\"\n",
+            ),
+            2,
+            "needs a rational model",
         ),
     ];
     for (file, code, msg) in &h {

@@ -40,9 +40,14 @@ impl ModelSpec {
     pub fn model(&self, what: &str) -> Result<StateSpace> {
         match self {
             ModelSpec::Expr(e) => {
-                let tf = e
+                let tf: crate::Tf = e
                     .parse()
                     .map_err(|err: Error| err.context(&format!("{what} = {e:?}")))?;
+                if tf.delays().iter().any(|&d| d != 0.0) {
+                    return Err(Error::InvalidInput(format!(
+                        "{what} = {e:?}: H∞ synthesis needs a rational model (no exp(-T*s) factor; approximate the delay by pade first)"
+                    )));
+                }
                 StateSpace::from_tf(&tf).map_err(|err| err.context(&format!("{what} = {e:?}")))
             }
             ModelSpec::Matrices(m) => m.model().map_err(|e| e.context(what)),

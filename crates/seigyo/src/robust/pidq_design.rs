@@ -120,9 +120,14 @@ impl WeightSpec {
         };
         let mut out: Option<StateSpace> = None;
         for (i, e) in exprs.iter().enumerate() {
-            let tf = e
+            let tf: crate::Tf = e
                 .parse()
                 .map_err(|err: Error| err.context(&format!("{what}[{i}] = {e:?}")))?;
+            if tf.delays().iter().any(|&d| d != 0.0) {
+                return Err(Error::InvalidInput(format!(
+                    "{what}[{i}] = {e:?}: a weight must be rational (no exp(-T*s) factor)"
+                )));
+            }
             let w = StateSpace::from_tf(&tf)
                 .map_err(|err| err.context(&format!("{what}[{i}] = {e:?}")))?;
             out = Some(match out {
