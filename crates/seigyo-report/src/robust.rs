@@ -57,9 +57,9 @@ fn write_out(out: &Path, json: &Value, figures: &[(String, Figure)]) -> Result<(
         let svg = render_svg(fig).map_err(|e| DesignError::Compute(format!("{name}: {e}")))?;
         write(&format!("{name}.svg"), &svg)?;
         let png = render_png(fig).map_err(|e| DesignError::Compute(format!("{name}: {e}")))?;
-        std::fs::write(out.join(format!("{name}.png")), png).map_err(|x| {
-            DesignError::Input(format!("cannot write {}: {x}", out.join(name).display()))
-        })?;
+        let path = out.join(format!("{name}.png"));
+        std::fs::write(&path, png)
+            .map_err(|x| DesignError::Input(format!("cannot write {}: {x}", path.display())))?;
     }
     write(
         "results.json",

@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::pidq_design::{SsOut, SsSpec};
+use super::pidq_design::{SsOut, SsSpec, curve_grid};
 use super::{HinfOptions, augw, hinfsyn, sigma};
 use crate::error::{Error, Result};
 use crate::linalg::C64;
@@ -218,19 +218,7 @@ pub fn hinf_design(spec: &HinfSpec) -> Result<HinfDesign> {
         ..HinfOptions::default()
     };
     let s = hinfsyn(plant.system(), nmeas, ncon, &opts)?;
-    let (lo, hi) = match spec.w_range {
-        Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo => (lo, hi),
-        Some([lo, hi]) => {
-            return Err(Error::InvalidInput(format!(
-                "w_range: [{lo}, {hi}] must be two positive frequencies, low < high"
-            )));
-        }
-        None => (1e-3, 1e4),
-    };
-    const NPTS: usize = 241;
-    let w: Vec<f64> = (0..NPTS)
-        .map(|i| lo * (hi / lo).powf(i as f64 / (NPTS - 1) as f64))
-        .collect();
+    let w = curve_grid(spec.w_range, (1e-3, 1e4))?;
     let first = |v: Vec<Vec<f64>>| v.into_iter().map(|s| s[0]).collect::<Vec<_>>();
     Ok(HinfDesign {
         title: spec.title.clone(),

@@ -387,8 +387,22 @@ pub struct PidqDesign {
     pub notes: Vec<String>,
 }
 
-fn structure_of(s: &Option<String>, default: PidStructure) -> Result<PidStructure> {
-    match s.as_deref() {
+/// The log-spaced frequencies of the curves (241 points, rad/s) over `range` (checked) or `default`.
+pub(crate) fn curve_grid(range: Option<[f64; 2]>, default: (f64, f64)) -> Result<Vec<f64>> {
+    let (lo, hi) = match range {
+        Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo => (lo, hi),
+        Some([lo, hi]) => {
+            return Err(Error::InvalidInput(format!(
+                "w_range: [{lo}, {hi}] must be two positive frequencies, low < high"
+            )));
+        }
+        None => default,
+    };
+    Ok(crate::freq::logspace(lo, hi, 241))
+}
+
+fn structure_of(s: Option<&str>, default: PidStructure) -> Result<PidStructure> {
+    match s {
         None => Ok(default),
         Some("pd") => Ok(PidStructure::Pd),
         Some("pid") => Ok(PidStructure::Pid),
@@ -477,7 +491,7 @@ pub fn pidq_design(spec: &PidqSpec) -> Result<PidqDesign> {
             ));
         };
         if let Some(w) = &p.lq {
-            if structure_of(&p.structure, PidStructure::Pd)? != PidStructure::Pd {
+            if structure_of(p.structure.as_deref(), PidStructure::Pd)? != PidStructure::Pd {
                 return Err(Error::InvalidInput(
                     "pid: `lq` gives a PD (structure = \"pd\")".into(),
                 ));
@@ -492,12 +506,7 @@ pub fn pidq_design(spec: &PidqSpec) -> Result<PidqDesign> {
                     "pid: `k0` needs `structure` (\"pd\" or \"pid\")".into(),
                 ));
             };
-            PidQ::from_k0(
-                &gs,
-                k0,
-                tau,
-                structure_of(&Some(s.clone()), PidStructure::Pd)?,
-            )?
+            PidQ::from_k0(&gs, k0, tau, structure_of(Some(s), PidStructure::Pd)?)?
         } else {
             let (Some(kp), Some(kd)) = (&p.kp, &p.kd) else {
                 return Err(Error::InvalidInput(
@@ -505,7 +514,7 @@ pub fn pidq_design(spec: &PidqSpec) -> Result<PidqDesign> {
                 ));
             };
             let st = structure_of(
-                &p.structure,
+                p.structure.as_deref(),
                 if p.ki.is_some() {
                     PidStructure::Pid
                 } else {
@@ -523,19 +532,7 @@ pub fn pidq_design(spec: &PidqSpec) -> Result<PidqDesign> {
             )?
         }
     };
-    let (lo, hi) = match spec.w_range {
-        Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo => (lo, hi),
-        Some([lo, hi]) => {
-            return Err(Error::InvalidInput(format!(
-                "w_range: [{lo}, {hi}] must be two positive frequencies, low < high"
-            )));
-        }
-        None => (1e-2, 1e4),
-    };
-    const NPTS: usize = 241;
-    let w: Vec<f64> = (0..NPTS)
-        .map(|i| lo * (hi / lo).powf(i as f64 / (NPTS - 1) as f64))
-        .collect();
+    let w = curve_grid(spec.w_range, (1e-2, 1e4))?;
     let kpid = pq.pid_controller()?;
     let pid = loop_of(&gs, &kpid)?;
     let mut curves = PidqCurves {
@@ -547,8 +544,9 @@ pub fn pidq_design(spec: &PidqSpec) -> Result<PidqDesign> {
         sigma_q: None,
     };
     let r = gs.ninputs();
-    let (mut problem, mut q_out, mut full) = (None, None, None);
-    let mut designed: Option<(crate::ss::GeneralizedPlant, StateSpace)> = None;
+    let (mut problem, mut q_out) = (None, None);
+    // the assembled controller, its loop, the problem's plant and Q (eq. 70), for the reduction
+    let mut full: Option<(StateSpace, LoopOut, crate::ss::GeneralizedPlant, StateSpace)> = None;
     let mut final_k = (kpid.clone(), "pid");
     if let Some(ps) = &spec.problem {
         let wm = ps.w.model(r, "problem.w")?;
@@ -685,13 +683,12 @@ pub fn pidq_design(spec: &PidqSpec) -> Result<PidqDesign> {
         curves.pidq_gain = Some(gains_per_input(&k, &w));
         problem = Some(got);
         q_out = Some((&q70).into());
-        designed = Some((gp, q70));
         final_k = (k.clone(), "full");
-        full = Some((k, lp));
+        full = Some((k, lp, gp, q70));
     }
     let mut reduced = None;
     if let Some(rs) = &spec.reduce {
-        let (Some((k, _)), Some((gp, q70))) = (&full, &designed) else {
+        let Some((k, _, gp, q70)) = &full else {
             return Err(Error::InvalidInput(
                 "reduce: there is no PID+Q controller to reduce (add a [problem])".into(),
             ));
@@ -796,7 +793,7 @@ pub fn pidq_design(spec: &PidqSpec) -> Result<PidqDesign> {
         pid,
         problem,
         q: q_out,
-        pidq: full.map(|(_, l)| l),
+        pidq: full.map(|(_, l, _, _)| l),
         reduced,
         discrete,
         curves,
