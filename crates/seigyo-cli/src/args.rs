@@ -684,9 +684,17 @@ pub struct IdentFrdArgs {
 pub struct IdentFitArgs {
     /// A measured record (CSV: fitted by simulation with the exact delay) or an FRD (JSON from `ident frd`).
     pub source: std::path::PathBuf,
-    /// The model form: k-delay (K e^{-tau s}), fopdt, sopdt, ipdt, or tf:N/D (orders, with a delay).
-    #[arg(long, default_value = "fopdt")]
-    pub form: String,
+    /// The model form: k-delay (K e^{-tau s}), fopdt, sopdt, ipdt, or tf:N/D (orders, with a delay);
+    /// default fopdt.
+    #[arg(long, conflicts_with = "model")]
+    pub form: Option<String>,
+    /// A free-form model: a plant expression whose names other than s, exp, feedback are the parameters,
+    /// e.g. "K*exp(-tau*s)/(T*s+1)" or "K*exp(-L*s)/(s*(T*s+1))".
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Starting values of --model's parameters, `NAME=VALUE,...` (default: from where each appears).
+    #[arg(long, requires = "model")]
+    pub start: Option<String>,
     /// The input column (CSV source).
     #[arg(long)]
     pub input: Option<String>,

@@ -144,6 +144,67 @@ fn multisine_frd_and_fit_recover_the_seed000_model() {
     ]);
     assert_eq!(code, 0);
     assert!(text.contains("interval"), "{text}");
+    // the same model written as a free-form expression, with and without starting values
+    for extra in [&[][..], &["--start", "tau=0.0075, Kv=0.5"][..]] {
+        let mut args = vec![
+            "ident",
+            "fit",
+            frd_json.to_str().unwrap(),
+            "--model",
+            "Kv*exp(-tau*s)",
+        ];
+        args.extend_from_slice(extra);
+        let fit = json(&args);
+        assert_eq!(fit["form"]["kind"], "expression", "{fit}");
+        assert_eq!(fit["form"]["expression"], "Kv*exp(-tau*s)");
+        assert!((val_of(&fit, "Kv") - 0.4).abs() < 1e-9, "{fit}");
+        assert!((val_of(&fit, "tau") - 0.008).abs() < 1e-11, "{fit}");
+    }
+    // its mistakes are named: a bad expression (column), an unknown start, --form with --model
+    let (code, _, err) = seigyo(&[
+        "ident",
+        "fit",
+        frd_json.to_str().unwrap(),
+        "--model",
+        "K*exp(-tau*s",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("column"), "{err}");
+    let (code, _, err) = seigyo(&[
+        "ident",
+        "fit",
+        frd_json.to_str().unwrap(),
+        "--model",
+        "K*exp(-tau*s)",
+        "--start",
+        "T=1",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("no parameter 'T'") && err.contains("K, tau"),
+        "{err}"
+    );
+    let (code, _, err) = seigyo(&[
+        "ident",
+        "fit",
+        frd_json.to_str().unwrap(),
+        "--model",
+        "K*exp(-tau*s)",
+        "--form",
+        "fopdt",
+    ]);
+    assert_eq!(code, 2, "{err}");
+}
+
+fn val_of(fit: &Value, name: &str) -> f64 {
+    fit["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|x| x["name"] == name)
+        .unwrap_or_else(|| panic!("no parameter {name}: {fit}"))["value"]
+        .as_f64()
+        .unwrap()
 }
 
 #[test]

@@ -120,6 +120,11 @@ pub struct PlantSpec {
     pub time_column: Option<String>,
     /// The model form: `k-delay`, `fopdt` (default), `sopdt`, `ipdt`, `tf:N/D`.
     pub form: Option<String>,
+    /// Instead of `form`, a free-form model: an expression whose names other than `s`, `exp`, `feedback`
+    /// are the parameters (`"K*exp(-L*s)/(s*(T*s+1))"`; [`seigyo::ident::fit::ParamExpr`]).
+    pub model: Option<String>,
+    /// Starting values of `model`'s parameters (`{ K = 0.5, L = 0.1 }`; default from where each appears).
+    pub start: Option<std::collections::BTreeMap<String, f64>>,
     /// A periodic experiment: samples per period (the FRD is estimated per excited line, then fitted).
     pub period_samples: Option<usize>,
     /// Periods skipped at the start (the transient).

@@ -11,7 +11,9 @@ use serde_json::{Value, json};
 
 use seigyo::Tf;
 use seigyo::ident::data::ReadOptions;
-use seigyo::ident::fit::{FitOptions, Form, ModelFit, fit_frd, fit_time};
+use seigyo::ident::fit::{
+    FitOptions, Form, ModelFit, ParamExpr, fit_frd, fit_frd_expr, fit_time, fit_time_expr,
+};
 use seigyo::ident::frd::{PeriodicOptions, WelchOptions, periodic_frd, welch_frd};
 use seigyo::ident::{Frd, Record};
 
@@ -60,6 +62,27 @@ pub fn identify(p: &PlantSpec, dir: &Path, origin: &str) -> Result<Identified, D
     };
     let form_s = p.form.as_deref().unwrap_or("fopdt");
     let form = Form::parse(form_s).map_err(|e| input(at(format!("form: {e}"))))?;
+    let expr = match (&p.model, &p.form, &p.start) {
+        (Some(_), Some(_), _) => {
+            return Err(input(at(
+                "gives both form and model: fit a standard form or a free-form model".into(),
+            )));
+        }
+        (None, _, Some(_)) => {
+            return Err(input(at(
+                "start gives starting values for a free-form model = \"...\"".into(),
+            )));
+        }
+        (Some(m), None, start) => {
+            let mut e = ParamExpr::parse(m).map_err(|e| input(at(format!("model: {e}"))))?;
+            for (k, v) in start.iter().flatten() {
+                e.set_start(k, *v)
+                    .map_err(|e| input(at(format!("start: {e}"))))?;
+            }
+            Some(e)
+        }
+        (None, _, None) => None,
+    };
     let path = dir.join(&data);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| input(at(format!("cannot read data {}: {e}", path.display()))))?;
@@ -117,10 +140,13 @@ pub fn identify(p: &PlantSpec, dir: &Path, origin: &str) -> Result<Identified, D
         }
         (None, None) => ("time", None, json!({})),
     };
-    let fit = match &frd {
-        Some(f) => fit_frd(f, form, &opts).map_err(|e| core("fit", e))?,
-        None => fit_time(&rec, u, y, form, &opts).map_err(|e| core("fit", e))?,
-    };
+    let fit = match (&frd, &expr) {
+        (Some(f), None) => fit_frd(f, form, &opts),
+        (None, None) => fit_time(&rec, u, y, form, &opts),
+        (Some(f), Some(e)) => fit_frd_expr(f, e, &opts),
+        (None, Some(e)) => fit_time_expr(&rec, u, y, e, &opts),
+    }
+    .map_err(|e| core("fit", e))?;
     Ok(Identified {
         data,
         method,

@@ -8,7 +8,8 @@
 use num_complex::Complex64 as C64;
 use seigyo::Tf;
 use seigyo::ident::fit::{
-    FitOptions, Form, ModelFit, Weighting, fit_frd, fit_time, select_order, two_sided_quantile,
+    FitOptions, Form, ModelFit, ParamExpr, Weighting, fit_frd, fit_frd_expr, fit_time,
+    fit_time_expr, select_order, two_sided_quantile,
 };
 use seigyo::ident::{Frd, Record};
 use std::f64::consts::PI;
@@ -627,5 +628,170 @@ fn zero_std_falls_back_to_relative_weights() {
     assert!(
         e.to_string().contains("line 8") && e.to_string().contains("negative"),
         "{e}"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------------
+// free-form expressions (`seigyo ident fit --model "K*exp(-tau*s)/(T*s+1)"`)
+
+/// The expression `K*exp(-tau*s)/(T*s+1)` is the FOPDT form: on the same noisy FRD both fits reach the
+/// same optimum (truth: the standard form's analytic-Jacobian fit), parameters to 1e-7 relative, standard
+/// errors to 1e-4 (the expression's Jacobian is by central differences), and the same cost.
+#[test]
+fn expression_equals_standard_form() {
+    let g: Tf = "1.7*exp(-0.013*s)/(0.05*s+1)".parse().unwrap();
+    let w = logspace(0.0, 3.0, 60);
+    let clean = frd_of(&g, &w);
+    let sd: Vec<f64> = clean.response.iter().map(|h| 0.02 * h.norm()).collect();
+    let mut rng = Rng(41);
+    for known in [false, true] {
+        let mut f = noisy(&clean, &sd, &mut rng);
+        if known {
+            f.std_dev = Some(sd.clone());
+        }
+        let opts = FitOptions::default();
+        let a = fit_frd(&f, Form::Fopdt, &opts).unwrap();
+        let m = ParamExpr::parse("K*exp(-tau*s)/(T*s+1)").unwrap();
+        let b = fit_frd_expr(&f, &m, &opts).unwrap();
+        assert_eq!(b.form.to_string(), "K*exp(-tau*s)/(T*s+1)");
+        // fopdt's parameters are k, tau_s, t1_s: the expression's K, tau, T
+        for i in 0..3 {
+            let (pa, pb) = (&a.parameters[i], &b.parameters[i]);
+            assert!(
+                (pa.value - pb.value).abs() <= 1e-7 * pa.value.abs(),
+                "{known}: {pa:?} vs {pb:?}"
+            );
+            assert!(
+                (pa.std_err - pb.std_err).abs() <= 1e-4 * pa.std_err,
+                "{known}: {pa:?} vs {pb:?}"
+            );
+        }
+        assert!(
+            (a.cost - b.cost).abs() <= 1e-9 * a.cost,
+            "{} {}",
+            a.cost,
+            b.cost
+        );
+    }
+}
+
+/// Models no standard form covers, recovered from noiseless FRDs without starting values (truth: the
+/// generating parameters, 1e-7 relative): an integrator with a lag and a delay, a lag-lead with a delay,
+/// and a delay inside a feedback loop (an internal delay: `1/(T s + 1 + K e^{-L s})`).
+#[test]
+fn expressions_recovered_noiseless() {
+    let cases: &[(&str, &[(&str, f64)], Vec<f64>)] = &[
+        (
+            "K*exp(-L*s)/(s*(T*s+1))",
+            &[("K", 3.0), ("L", 0.21), ("T", 0.7)],
+            logspace(-1.0, 1.5, 50),
+        ),
+        (
+            "K*(a*s+1)*exp(-L*s)/((T*s+1)*(T2*s+1))",
+            &[("K", 0.8), ("a", 0.3), ("L", 0.05), ("T", 2.0), ("T2", 0.1)],
+            logspace(-2.0, 2.0, 80),
+        ),
+        (
+            "feedback(K*exp(-L*s)/(T*s+1), 1)",
+            &[("K", 0.9), ("L", 0.4), ("T", 1.5)],
+            logspace(-2.0, 1.0, 60),
+        ),
+    ];
+    for (text, truth, w) in cases {
+        let m = ParamExpr::parse(text).unwrap();
+        let vals: Vec<f64> = m
+            .names()
+            .iter()
+            .map(|n| truth.iter().find(|t| t.0 == n).unwrap().1)
+            .collect();
+        let g = m.model(&vals).unwrap();
+        let f = fit_frd_expr(&frd_of(&g, w), &m, &FitOptions::default()).unwrap();
+        assert_params(&f, truth, 1e-7);
+    }
+}
+
+/// Coverage of the expression fit's intervals for the integrating model over 120 seeded noisy FRDs
+/// (known std): each parameter's 95 % interval holds the truth in 90..99 % of the trials (binomial
+/// standard deviation 2 %).
+#[test]
+fn expression_interval_coverage() {
+    let m = ParamExpr::parse("K*exp(-L*s)/(s*(T*s+1))").unwrap();
+    let truth = [3.0, 0.21, 0.7];
+    let g = m.model(&truth).unwrap();
+    let w = logspace(-1.0, 1.5, 40);
+    let clean = frd_of(&g, &w);
+    let sd: Vec<f64> = clean.response.iter().map(|h| 0.03 * h.norm()).collect();
+    let mut rng = Rng(7);
+    let trials = 120;
+    let mut hits = [0usize; 3];
+    for _ in 0..trials {
+        let mut f = noisy(&clean, &sd, &mut rng);
+        f.std_dev = Some(sd.clone());
+        let fit = fit_frd_expr(&f, &m, &FitOptions::default()).unwrap();
+        for i in 0..3 {
+            let (a, b) = fit.parameters[i].ci;
+            hits[i] += usize::from(a <= truth[i] && truth[i] <= b);
+        }
+    }
+    let cov: Vec<f64> = hits.iter().map(|&h| h as f64 / trials as f64).collect();
+    eprintln!("expression coverage {cov:?}");
+    assert!(cov.iter().all(|&c| (0.90..=0.99).contains(&c)), "{cov:?}");
+}
+
+/// Time domain: the FOPDT expression on the noisy step of `time_fit_fopdt_noisy_step` gives the standard
+/// form's estimates (1e-6 relative: both by central differences, from different starts), and an
+/// integrating model no form covers is recovered from a noiseless pulse response (1e-6).
+#[test]
+fn time_expression_fits() {
+    let g: Tf = "2*exp(-0.37*s)/(1.3*s+1)".parse().unwrap();
+    let t: Vec<f64> = (0..=120).map(|i| 0.1 * i as f64).collect();
+    let u: Vec<f64> = t
+        .iter()
+        .map(|&t| if t >= 1.0 { 1.0 } else { 0.0 })
+        .collect();
+    let mut rng = Rng(5);
+    let rec = record(&g, &t, &u, 0.01, 0.5, &mut rng);
+    let a = fit_time(&rec, "u", "y", Form::Fopdt, &FitOptions::default()).unwrap();
+    let m = ParamExpr::parse("K*exp(-tau*s)/(T*s+1)").unwrap();
+    let b = fit_time_expr(&rec, "u", "y", &m, &FitOptions::default()).unwrap();
+    for i in 0..4 {
+        let (pa, pb) = (&a.parameters[i], &b.parameters[i]);
+        assert!(
+            (pa.value - pb.value).abs() <= 1e-6 * pa.value.abs(),
+            "{pa:?} vs {pb:?}"
+        );
+    }
+    assert_eq!(b.parameters[3].name, "y_offset");
+    // integrator + lag from a pulse (a step would ramp forever); the record is the delay-free response
+    // shifted by L exactly (the engine with the delay inside agrees only to ~4e-7 of the output, its steps
+    // not aligned with the input's kinks)
+    let m = ParamExpr::parse("K*exp(-L*s)/(s*(T*s+1))").unwrap();
+    let u: Vec<f64> = t
+        .iter()
+        .map(|&t| if (1.0..3.0).contains(&t) { 1.0 } else { 0.0 })
+        .collect();
+    let g0: Tf = "0.5/(s*(0.4*s+1))".parse().unwrap();
+    let r = seigyo::time::simulate(
+        &g0,
+        &seigyo::time::Input::Samples { t: &t, u: &u },
+        &t,
+        None,
+    )
+    .unwrap();
+    let y: Vec<f64> = t
+        .iter()
+        .map(|&x| if x > 0.23 { r.eval(x - 0.23) } else { 0.0 })
+        .collect();
+    let rec = Record::new(t.clone(), vec!["u".into(), "y".into()], vec![u.clone(), y]).unwrap();
+    let f = fit_time_expr(&rec, "u", "y", &m, &FitOptions::default()).unwrap();
+    assert_params(&f, &[("K", 0.5), ("L", 0.23), ("T", 0.4)], 1e-6);
+    // starting values are taken, bad names refused
+    let mut m = ParamExpr::parse("K*exp(-y_offset*s)").unwrap();
+    m.set_start("K", 2.0).unwrap();
+    assert!(
+        fit_time_expr(&rec, "u", "y", &m, &FitOptions::default())
+            .unwrap_err()
+            .to_string()
+            .contains("y_offset")
     );
 }

@@ -379,8 +379,31 @@ fn chirp_cmd(a: &ExciteChirpArgs) -> Out {
 }
 
 pub(super) fn fit_cmd(a: &crate::args::IdentFitArgs) -> Out {
-    use seigyo::ident::fit::{FitOptions, Form, Weighting, fit_frd, fit_time};
-    let form = Form::parse(&a.form)?;
+    use seigyo::ident::fit::{
+        FitOptions, Form, ParamExpr, Weighting, fit_frd, fit_frd_expr, fit_time, fit_time_expr,
+    };
+    let form = Form::parse(a.form.as_deref().unwrap_or("fopdt"))?;
+    let expr = match &a.model {
+        Some(m) => {
+            let mut e = ParamExpr::parse(m)?;
+            for item in a.start.iter().flat_map(|s| s.split(',')) {
+                let (name, value) = item.split_once('=').ok_or_else(|| {
+                    usage(format!(
+                        "--start '{item}': write NAME=VALUE (e.g. tau=0.01)"
+                    ))
+                })?;
+                let v: f64 = value.trim().parse().map_err(|_| {
+                    usage(format!(
+                        "--start '{item}': '{}' is not a number",
+                        value.trim()
+                    ))
+                })?;
+                e.set_start(name.trim(), v)?;
+            }
+            Some(e)
+        }
+        None => None,
+    };
     let delay_bounds_s = match &a.delay_bounds {
         Some(b) => {
             let v = super::parse_numbers(b, 2, "--delay-bounds")?;
@@ -414,7 +437,10 @@ pub(super) fn fit_cmd(a: &crate::args::IdentFitArgs) -> Out {
             ));
         }
         let frd = read_frd(&a.source)?;
-        (fit_frd(&frd, form, &opts)?, "frd")
+        match &expr {
+            Some(e) => (fit_frd_expr(&frd, e, &opts)?, "frd"),
+            None => (fit_frd(&frd, form, &opts)?, "frd"),
+        }
     } else {
         let (Some(u), Some(y)) = (&a.input, &a.output) else {
             return Err(usage(
@@ -423,14 +449,17 @@ pub(super) fn fit_cmd(a: &crate::args::IdentFitArgs) -> Out {
             ));
         };
         let rec = read_record(&a.source, a.time_column.as_deref())?;
-        (fit_time(&rec, u, y, form, &opts)?, "time")
+        match &expr {
+            Some(e) => (fit_time_expr(&rec, u, y, e, &opts)?, "time"),
+            None => (fit_time(&rec, u, y, form, &opts)?, "time"),
+        }
     };
     let mut v = serde_json::to_value(&fit).map_err(internal)?;
     v["model_expr"] = json!(fit.model.to_string());
     v["source"] = json!(source);
     let mut text = format!(
         "{} fit ({}): {}\n  {} data, rms residual {}, AIC {}",
-        form,
+        fit.form,
         if source == "frd" {
             "frequency response"
         } else {

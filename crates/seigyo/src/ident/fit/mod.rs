@@ -1,6 +1,7 @@
 //! Parametric models with an exact dead time fitted to frequency-response data ([`fit_frd`]) or to a
 //! time-domain record ([`fit_time`]), with parameter uncertainty, information criteria ([`select_order`])
-//! and notes on what limits the result. No Padé approximation anywhere: the delay is `e^{-j w tau}` on the
+//! and notes on what limits the result; free-form models written as expressions with named parameters
+//! (`K*exp(-tau*s)/(T*s+1)`) by [`fit_frd_expr`] and [`fit_time_expr`] ([`ParamExpr`]). No Padé approximation anywhere: the delay is `e^{-j w tau}` on the
 //! frequency lines and an exact shift in time.
 //!
 //! # Forms and parameter names
@@ -52,11 +53,14 @@ use num_complex::Complex64 as C64;
 use serde::Serialize;
 
 use super::{Frd, Record};
+
+mod expression;
 use crate::error::{Error, Result};
 use crate::linalg::Matrix;
 use crate::poly::Poly;
 use crate::tf::Tf;
 use crate::time::{Input, simulate};
+pub use expression::{ParamExpr, Role, fit_frd_expr, fit_time_expr};
 
 /// The parametric form of the model (see the module table for the parameters).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -188,6 +192,47 @@ impl fmt::Display for Form {
     }
 }
 
+/// What a [`ModelFit`] fitted: one of the standard [`Form`]s, or a parametric expression
+/// ([`ParamExpr`], fitted by [`fit_frd_expr`] / [`fit_time_expr`]). Serialised as the form itself, or as
+/// `{"kind": "expression", "expression": TEXT}`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FittedForm {
+    /// A standard form.
+    Standard(Form),
+    /// A parametric expression, as the user wrote it.
+    Expression(String),
+}
+
+impl Serialize for FittedForm {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> core::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        match self {
+            FittedForm::Standard(f) => f.serialize(s),
+            FittedForm::Expression(t) => {
+                let mut m = s.serialize_struct("FittedForm", 2)?;
+                m.serialize_field("kind", "expression")?;
+                m.serialize_field("expression", t)?;
+                m.end()
+            }
+        }
+    }
+}
+
+impl fmt::Display for FittedForm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FittedForm::Standard(x) => x.fmt(f),
+            FittedForm::Expression(t) => write!(f, "{t}"),
+        }
+    }
+}
+
+impl PartialEq<Form> for FittedForm {
+    fn eq(&self, o: &Form) -> bool {
+        matches!(self, FittedForm::Standard(f) if f == o)
+    }
+}
+
 /// The weights `w_k` of the FRD cost `sum w_k |G - H_k|^2`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -245,10 +290,11 @@ pub struct Param {
 #[derive(Clone, Debug, Serialize)]
 pub struct ModelFit {
     /// The form fitted.
-    pub form: Form,
+    pub form: FittedForm,
     /// The model (the time-domain output offset is not part of it).
     pub model: Tf,
-    /// Parameters in the order of [`Form::param_names`] (time fits add `y_offset` last).
+    /// Parameters in the order of [`Form::param_names`] or [`ParamExpr::names`] (time fits add `y_offset`
+    /// last).
     pub parameters: Vec<Param>,
     /// Parameter covariance, row-major `p x p`, same order.
     pub covariance: Vec<Vec<f64>>,
@@ -878,6 +924,18 @@ fn check_frd(frd: &Frd) -> Result<()> {
     Ok(())
 }
 
+/// The note when [`Weighting::Auto`] falls back to relative weights for a noiseless FRD.
+fn weight_notes(frd: &Frd, opts: &FitOptions, known: bool) -> Vec<String> {
+    let mut notes = Vec::new();
+    if opts.weighting == Weighting::Auto && frd.std_dev.is_some() && !known {
+        notes.push(
+            "weighting: the FRD's standard deviation is 0 at some lines (a noiseless estimate): relative errors weighed instead of 1/std^2"
+                .to_string(),
+        );
+    }
+    notes
+}
+
 /// Weights and whether they are known inverse variances.
 fn weights(frd: &Frd, wt: Weighting) -> Result<(Vec<f64>, bool)> {
     let rel = |frd: &Frd| -> Result<Vec<f64>> {
@@ -1214,13 +1272,7 @@ pub fn fit_frd(frd: &Frd, form: Form, opts: &FitOptions) -> Result<ModelFit> {
         )));
     }
     let (w, known) = weights(frd, opts.weighting)?;
-    let mut notes = Vec::new();
-    if opts.weighting == Weighting::Auto && frd.std_dev.is_some() && !known {
-        notes.push(
-            "weighting: the FRD's standard deviation is 0 at some lines (a noiseless estimate): relative errors weighed instead of 1/std^2"
-                .to_string(),
-        );
-    }
+    let mut notes = weight_notes(frd, opts, known);
     let (wmin, wmax) = (frd.freq_rad_s[0], frd.freq_rad_s[nl - 1]);
     let ws = (wmin * wmax).sqrt();
     let mut lines = Lines {
@@ -1389,7 +1441,7 @@ pub fn fit_frd(frd: &Frd, form: Form, opts: &FitOptions) -> Result<ModelFit> {
     }
     let n = 2 * nl;
     finish(
-        form,
+        Fitted::standard(form, &best.th, &scale, &[])?,
         &best,
         &scale,
         n,
@@ -1401,13 +1453,36 @@ pub fn fit_frd(frd: &Frd, form: Form, opts: &FitOptions) -> Result<ModelFit> {
             let im: Vec<f64> = (0..nl).map(|k| r[2 * k + 1]).collect();
             (re, Some(im))
         },
-        Vec::new(),
     )
 }
 
-/// Uncertainty, criteria, residual notes; `extra` names appended parameters (time fits).
+/// What [`finish`] reports: the form, its parameter names (all of them, in order) and the fitted model.
+struct Fitted {
+    form: FittedForm,
+    names: Vec<String>,
+    model: Tf,
+}
+
+impl Fitted {
+    /// A standard form's model from internal parameters `th` (physical = `th * scale`); `extra` names the
+    /// parameters after the form's own (a time fit's `y_offset`).
+    fn standard(form: Form, th: &[f64], scale: &[f64], extra: &[&str]) -> Result<Fitted> {
+        let nf = form.n_params();
+        let phys: Vec<f64> = th.iter().zip(scale).map(|(a, b)| a * b).collect();
+        let mut names = form.param_names();
+        names.extend(extra.iter().map(|x| x.to_string()));
+        Ok(Fitted {
+            form: FittedForm::Standard(form),
+            names,
+            model: build_tf(form, &phys[..nf])?,
+        })
+    }
+}
+
+/// Uncertainty, criteria, residual notes.
+#[allow(clippy::too_many_arguments)]
 fn finish<S>(
-    form: Form,
+    fitted: Fitted,
     best: &Lm,
     scale: &[f64],
     n: usize,
@@ -1415,15 +1490,13 @@ fn finish<S>(
     opts: &FitOptions,
     mut notes: Vec<String>,
     split: S,
-    extra: Vec<String>,
 ) -> Result<ModelFit>
 where
     S: Fn(&[f64]) -> (Vec<f64>, Option<Vec<f64>>),
 {
+    let Fitted { form, names, model } = fitted;
     let p = best.th.len();
     let phys: Vec<f64> = best.th.iter().zip(scale).map(|(a, b)| a * b).collect();
-    let nf = form.n_params();
-    let model = build_tf(form, &phys[..nf])?;
     let (cov_int, cond) = inv_normal(&best.jac, n, p)?;
     let dof = n.saturating_sub(p);
     let (sigma2, q) = if known {
@@ -1455,8 +1528,6 @@ where
                 .collect()
         })
         .collect();
-    let mut names = form.param_names();
-    names.extend(extra);
     let parameters: Vec<Param> = (0..p)
         .map(|i| {
             let se = covariance[i][i].max(0.0).sqrt();
@@ -1636,73 +1707,13 @@ pub fn fit_time(
     opts: &FitOptions,
 ) -> Result<ModelFit> {
     check_options(opts)?;
-    let names = || rec.names.join(", ");
-    let u = rec.signal(input).ok_or_else(|| {
-        Error::InvalidInput(format!(
-            "no input signal '{input}' in the record (signals: {})",
-            names()
-        ))
-    })?;
-    let y = rec.signal(output).ok_or_else(|| {
-        Error::InvalidInput(format!(
-            "no output signal '{output}' in the record (signals: {})",
-            names()
-        ))
-    })?;
-    let n = rec.t.len();
-    if u.len() != n || y.len() != n {
-        return Err(Error::InvalidInput(format!(
-            "signals '{input}' ({}) and '{output}' ({}) must have as many samples as time ({n})",
-            u.len(),
-            y.len()
-        )));
-    }
-    for (name, v) in [("time", &rec.t[..]), (input, u), (output, y)] {
-        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-            return Err(Error::InvalidInput(format!(
-                "signal '{name}' is not finite at sample {} ({}): remove or interpolate it",
-                i + 1,
-                v[i]
-            )));
-        }
-    }
-    if let Some(i) = rec.t.windows(2).position(|w| !(w[1] > w[0])) {
-        return Err(Error::InvalidInput(format!(
-            "time is not strictly increasing at sample {}",
-            i + 2
-        )));
-    }
     let p = form.n_params() + 1;
-    if n < p + 2 {
-        return Err(Error::InvalidInput(format!(
-            "the record has {n} samples for the {p} parameters of {form} with its output offset: record more samples"
-        )));
-    }
-    let (umin, umax) = u
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
-    if !(umax > umin) {
-        return Err(Error::InvalidInput(format!(
-            "input '{input}' is constant ({umin}): it excites nothing; record a step or a richer input"
-        )));
-    }
-    let t0 = rec.t[0];
-    let ts: Vec<f64> = rec.t.iter().map(|t| t - t0).collect();
-    let horizon = ts[n - 1];
-    if let Some((lo, hi)) = opts.delay_bounds_s
-        && hi > horizon
-    {
-        return Err(Error::InvalidInput(format!(
-            "the delay bound {hi} s is longer than the record ({horizon} s; lower bound {lo} s): a delay that long shows nothing of the response; shorten the bound or record longer"
-        )));
-    }
-    let du: Vec<f64> = u.iter().map(|x| x - u[0]).collect();
-    let scale_t = horizon / 10.0; // internal time unit
-    let ws = 1.0 / scale_t;
+    let td = TimeData::new(rec, input, output, p, &form.to_string(), opts)?;
+    let n = td.n;
+    let ws = 1.0 / td.scale_t;
     let mut scale = phys_scale(form, ws);
     scale.push(1.0);
+    let (ts, du) = (&td.ts, &td.du);
     // simulate y^ = offset + y0(t - tau)
     let model_out = |th: &[f64], out: &mut [f64]| -> Result<()> {
         let phys: Vec<f64> = th.iter().zip(&scale).map(|(a, b)| a * b).collect();
@@ -1714,45 +1725,16 @@ pub fn fit_time(
             rat[i] = 0.0;
         }
         let g = build_tf(form, &rat)?;
-        let r = simulate(&g, &Input::Samples { t: &ts, u: &du }, &ts, None)?;
-        for i in 0..n {
-            let tt = ts[i] - tau;
-            let v = if tt <= 0.0 { 0.0 } else { r.eval(tt) };
-            out[i] = phys[nf] + v;
-        }
-        Ok(())
+        shifted_response(&g, tau, ts, du, phys[nf], out)
     };
-    // initial guess from a step reading
-    let m10 = (n / 10).max(1);
-    let yend = y[n - m10..].iter().sum::<f64>() / m10 as f64;
-    let uend = du[n - m10..].iter().sum::<f64>() / m10 as f64;
-    let y0 = y[0];
-    let i_step = du.iter().position(|x| x.abs() > 0.0).unwrap_or(0);
-    let t_step = ts[i_step.saturating_sub(1)];
-    let k0 = if uend.abs() > 1e-12 * (umax - umin) {
-        (yend - y0) / uend
-    } else {
-        1.0
-    };
-    let cross = |f: f64| -> f64 {
-        let target = y0 + f * (yend - y0);
-        let up = yend >= y0;
-        ts.iter()
-            .zip(y)
-            .skip(i_step)
-            .find(|(_, yy)| if up { **yy >= target } else { **yy <= target })
-            .map_or(horizon / 2.0, |(t, _)| *t)
-    };
-    let (t28, t63) = (cross(0.283), cross(0.632));
-    let tc = (1.5 * (t63 - t28)).max(horizon / 1000.0);
-    let tau0 = (t63 - t_step - tc).clamp(0.0, horizon / 2.0);
-    let (dlo, dhi) = opts.delay_bounds_s.unwrap_or((0.0, horizon));
+    let (k0, tau0, tc, y0) = (td.k0, td.tau0, td.tc, td.y0);
+    let (dlo, dhi) = (td.dlo, td.dhi);
     let guess = |k: f64, tau: f64, t: f64| -> Vec<f64> {
         let mut v = match form {
             Form::KDelay => vec![k, tau + t],
             Form::Fopdt => vec![k, tau, t],
             Form::Sopdt => vec![k, tau, 0.7 * t, 0.3 * t],
-            Form::Ipdt => vec![k / t.max(horizon / 100.0), tau],
+            Form::Ipdt => vec![k / t.max(td.horizon / 100.0), tau],
             Form::Rational {
                 zeros,
                 poles,
@@ -1782,18 +1764,13 @@ pub fn fit_time(
         hi[i] = dhi / scale[i];
     }
     let mut out = vec![0.0; n];
-    let sse = |th: &[f64], out: &mut [f64]| -> Option<f64> {
-        model_out(th, out).ok()?;
-        let c: f64 = out.iter().zip(y).map(|(a, b)| (a - b).powi(2)).sum();
-        c.is_finite().then_some(c)
-    };
     let mut th0 = guess(k0, tau0, tc);
-    let mut c0 = sse(&th0, &mut out).unwrap_or(f64::INFINITY);
+    let mut c0 = td.sse(&model_out, &th0, &mut out).unwrap_or(f64::INFINITY);
     // coarse scan over delay and time constant around the reading
     for &ft in &[0.5, 1.0, 2.0] {
         for &fd in &[0.0, 0.5, 1.0, 1.5] {
-            let th = guess(k0, tau0 * fd + (1.0 - fd.min(1.0)) * 0.0, tc * ft);
-            if let Some(c) = sse(&th, &mut out)
+            let th = guess(k0, tau0 * fd, tc * ft);
+            if let Some(c) = td.sse(&model_out, &th, &mut out)
                 && c < c0
             {
                 c0 = c;
@@ -1801,36 +1778,224 @@ pub fn fit_time(
             }
         }
     }
-    let mut notes = vec![
-        "time fit: the input is linear between samples; u and y relative to the record's start (y_offset fitted)".to_string(),
-    ];
-    let mut rp = vec![0.0; n];
-    let mut rm = vec![0.0; n];
-    let best = levenberg_marquardt(&th0, &lo, &hi, n, opts.max_iterations, |th, r, jac| {
-        model_out(th, r)?;
-        for i in 0..n {
-            r[i] -= y[i];
+    let mut notes = vec![TIME_FIT_NOTE.to_string()];
+    let best = td.refine(&model_out, &th0, &lo, &hi, opts.max_iterations)?;
+    if let Some(i) = form.delay_index() {
+        td.delay_note(best.th[i] * scale[i], opts, &mut notes);
+    }
+    finish(
+        Fitted::standard(form, &best.th, &scale, &["y_offset"])?,
+        &best,
+        &scale,
+        n,
+        false,
+        opts,
+        notes,
+        |r| (r.to_vec(), None),
+    )
+}
+
+/// The first note of every time-domain fit.
+const TIME_FIT_NOTE: &str = "time fit: the input is linear between samples; u and y relative to the record's start (y_offset fitted)";
+
+/// `out_i = offset + y_g(t_i - tau)`: the response of the rational (or delayed) `g` to the input `du`
+/// (linear between the samples `ts`), shifted by the delay `tau` exactly (the dense output between steps).
+fn shifted_response(
+    g: &Tf,
+    tau: f64,
+    ts: &[f64],
+    du: &[f64],
+    offset: f64,
+    out: &mut [f64],
+) -> Result<()> {
+    let r = simulate(g, &Input::Samples { t: ts, u: du }, ts, None)?;
+    for (o, &t) in out.iter_mut().zip(ts) {
+        let tt = t - tau;
+        *o = offset + if tt <= 0.0 { 0.0 } else { r.eval(tt) };
+    }
+    Ok(())
+}
+
+/// A checked time-domain record relative to its start, with a step reading of its gain, delay and time
+/// constant (the starting values of [`fit_time`] and [`fit_time_expr`]).
+struct TimeData<'a> {
+    /// Time from the record's start.
+    ts: Vec<f64>,
+    /// Input relative to its first sample.
+    du: Vec<f64>,
+    y: &'a [f64],
+    n: usize,
+    horizon: f64,
+    /// The internal time unit, a tenth of the record.
+    scale_t: f64,
+    y0: f64,
+    k0: f64,
+    tau0: f64,
+    tc: f64,
+    /// Delay bounds (s).
+    dlo: f64,
+    dhi: f64,
+}
+
+impl<'a> TimeData<'a> {
+    /// Checks the record for `p` parameters (with the offset) of the model `what`.
+    fn new(
+        rec: &'a Record,
+        input: &str,
+        output: &str,
+        p: usize,
+        what: &str,
+        opts: &FitOptions,
+    ) -> Result<TimeData<'a>> {
+        let names = || rec.names.join(", ");
+        let u = rec.signal(input).ok_or_else(|| {
+            Error::InvalidInput(format!(
+                "no input signal '{input}' in the record (signals: {})",
+                names()
+            ))
+        })?;
+        let y = rec.signal(output).ok_or_else(|| {
+            Error::InvalidInput(format!(
+                "no output signal '{output}' in the record (signals: {})",
+                names()
+            ))
+        })?;
+        let n = rec.t.len();
+        if u.len() != n || y.len() != n {
+            return Err(Error::InvalidInput(format!(
+                "signals '{input}' ({}) and '{output}' ({}) must have as many samples as time ({n})",
+                u.len(),
+                y.len()
+            )));
         }
-        if let Some(j) = jac {
-            let mut tp = th.to_vec();
-            for k in 0..p {
-                let h = 1e-6 * th[k].abs().max(1e-3);
-                let (a, b) = ((th[k] + h).min(hi[k]), (th[k] - h).max(lo[k]));
-                tp[k] = a;
-                model_out(&tp, &mut rp)?;
-                tp[k] = b;
-                model_out(&tp, &mut rm)?;
-                tp[k] = th[k];
-                for i in 0..n {
-                    j[i * p + k] = (rp[i] - rm[i]) / (a - b);
-                }
+        for (name, v) in [("time", &rec.t[..]), (input, u), (output, y)] {
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                return Err(Error::InvalidInput(format!(
+                    "signal '{name}' is not finite at sample {} ({}): remove or interpolate it",
+                    i + 1,
+                    v[i]
+                )));
             }
         }
-        Ok(())
-    })?;
-    if let Some(i) = form.delay_index() {
-        let tau = best.th[i] * scale[i];
-        let tol = 1e-9 * horizon;
+        if let Some(i) = rec.t.windows(2).position(|w| !(w[1] > w[0])) {
+            return Err(Error::InvalidInput(format!(
+                "time is not strictly increasing at sample {}",
+                i + 2
+            )));
+        }
+        if n < p + 2 {
+            return Err(Error::InvalidInput(format!(
+                "the record has {n} samples for the {p} parameters of {what} with its output offset: record more samples"
+            )));
+        }
+        let (umin, umax) = u
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        if !(umax > umin) {
+            return Err(Error::InvalidInput(format!(
+                "input '{input}' is constant ({umin}): it excites nothing; record a step or a richer input"
+            )));
+        }
+        let t0 = rec.t[0];
+        let ts: Vec<f64> = rec.t.iter().map(|t| t - t0).collect();
+        let horizon = ts[n - 1];
+        if let Some((lo, hi)) = opts.delay_bounds_s
+            && hi > horizon
+        {
+            return Err(Error::InvalidInput(format!(
+                "the delay bound {hi} s is longer than the record ({horizon} s; lower bound {lo} s): a delay that long shows nothing of the response; shorten the bound or record longer"
+            )));
+        }
+        let du: Vec<f64> = u.iter().map(|x| x - u[0]).collect();
+        // a step reading
+        let m10 = (n / 10).max(1);
+        let yend = y[n - m10..].iter().sum::<f64>() / m10 as f64;
+        let uend = du[n - m10..].iter().sum::<f64>() / m10 as f64;
+        let y0 = y[0];
+        let i_step = du.iter().position(|x| x.abs() > 0.0).unwrap_or(0);
+        let t_step = ts[i_step.saturating_sub(1)];
+        let k0 = if uend.abs() > 1e-12 * (umax - umin) {
+            (yend - y0) / uend
+        } else {
+            1.0
+        };
+        let cross = |f: f64| -> f64 {
+            let target = y0 + f * (yend - y0);
+            let up = yend >= y0;
+            ts.iter()
+                .zip(y)
+                .skip(i_step)
+                .find(|(_, yy)| if up { **yy >= target } else { **yy <= target })
+                .map_or(horizon / 2.0, |(t, _)| *t)
+        };
+        let (t28, t63) = (cross(0.283), cross(0.632));
+        let tc = (1.5 * (t63 - t28)).max(horizon / 1000.0);
+        let tau0 = (t63 - t_step - tc).clamp(0.0, horizon / 2.0);
+        let (dlo, dhi) = opts.delay_bounds_s.unwrap_or((0.0, horizon));
+        Ok(TimeData {
+            ts,
+            du,
+            y,
+            n,
+            horizon,
+            scale_t: horizon / 10.0,
+            y0,
+            k0,
+            tau0,
+            tc,
+            dlo,
+            dhi,
+        })
+    }
+
+    /// The sum of squared output errors of the model output `f` at `th`.
+    fn sse<F>(&self, f: &F, th: &[f64], out: &mut [f64]) -> Option<f64>
+    where
+        F: Fn(&[f64], &mut [f64]) -> Result<()>,
+    {
+        f(th, out).ok()?;
+        let c: f64 = out.iter().zip(self.y).map(|(a, b)| (a - b).powi(2)).sum();
+        c.is_finite().then_some(c)
+    }
+
+    /// Levenberg–Marquardt on the output error of `f` with a central-difference Jacobian.
+    fn refine<F>(&self, f: &F, th0: &[f64], lo: &[f64], hi: &[f64], iters: usize) -> Result<Lm>
+    where
+        F: Fn(&[f64], &mut [f64]) -> Result<()>,
+    {
+        let (n, p, y) = (self.n, th0.len(), self.y);
+        let mut rp = vec![0.0; n];
+        let mut rm = vec![0.0; n];
+        levenberg_marquardt(th0, lo, hi, n, iters, |th, r, jac| {
+            f(th, r)?;
+            for i in 0..n {
+                r[i] -= y[i];
+            }
+            if let Some(j) = jac {
+                let mut tp = th.to_vec();
+                for k in 0..p {
+                    let h = 1e-6 * th[k].abs().max(1e-3);
+                    let (a, b) = ((th[k] + h).min(hi[k]), (th[k] - h).max(lo[k]));
+                    tp[k] = a;
+                    f(&tp, &mut rp)?;
+                    tp[k] = b;
+                    f(&tp, &mut rm)?;
+                    tp[k] = th[k];
+                    for i in 0..n {
+                        j[i * p + k] = (rp[i] - rm[i]) / (a - b);
+                    }
+                }
+            }
+            Ok(())
+        })
+    }
+
+    /// The note on a fitted delay `tau` (s) at a bound or at 0.
+    fn delay_note(&self, tau: f64, opts: &FitOptions, notes: &mut Vec<String>) {
+        let tol = 1e-9 * self.horizon;
+        let (dlo, dhi) = (self.dlo, self.dhi);
         if opts.delay_bounds_s.is_some() && ((tau - dlo).abs() <= tol || (tau - dhi).abs() <= tol) {
             notes.push(format!(
                 "the delay {tau:.9e} s is at its bound ({dlo}, {dhi}) s: widen delay_bounds_s"
@@ -1842,15 +2007,4 @@ pub fn fit_time(
             );
         }
     }
-    finish(
-        form,
-        &best,
-        &scale,
-        n,
-        false,
-        opts,
-        notes,
-        |r| (r.to_vec(), None),
-        vec!["y_offset".to_string()],
-    )
 }
