@@ -175,10 +175,10 @@ fn rational_1_2_with_delay_noiseless() {
 }
 
 /// A 2/3 rational part with a delay: `(0.5 s^2 + 2 s + 3)/(s^3 + 4 s^2 + 6 s + 4) e^{-0.15 s}`.
-/// KNOWN FAILURE (left undone): the profile cost over the delay holds nearly cancelling pole-zero pairs
-/// away from the true delay and the search ends in a local minimum at tau = 0.183 s.
+/// The profile cost over the delay is a needle in a plateau here (nearly cancelling pole-zero pairs at
+/// cost ~0.04 away from the true delay, 0 only within ~0.003 s of it): the coarse grid alone ended in a
+/// local minimum at tau = 0.183 s; the fine grid around the top lines' group delay finds it.
 #[test]
-#[ignore = "tf:2/3 with delay: the delay search ends in a local minimum (issue 17 item 4, left undone)"]
 fn rational_2_3_with_delay_noiseless() {
     let g: Tf = "(0.5*s^2+2*s+3)*exp(-0.15*s)/(s^3+4*s^2+6*s+4)"
         .parse()
@@ -794,4 +794,67 @@ fn time_expression_fits() {
             .to_string()
             .contains("y_offset")
     );
+}
+
+/// Generated: 40 seeded random rational parts (orders 1/2, 2/3, 1/3, 2/2; stable poles and minimum-phase
+/// zeros of magnitude 0.3..5 rad/s, real or complex) with delays 0.02..1 s, noiseless on 120 lines from
+/// 0.01 to 30 rad/s (truth: the generating model's own response). At least 37 of the 40 are recovered
+/// exactly (1e-6 relative at every line, the delay to 1e-6 s), and every fit is within 1e-2 of the data.
+/// The misses are genuine near-equivalent models: a zero pair moved against a delay about 0.01 s off
+/// (`w_max delta = 0.3..0.6`) fits these lines to 1e-3..7e-3 — a local minimum of the joint cost that neither the
+/// delay grids nor the group-delay start leave (cases 17, 23, 25 of this seed: before the group-delay
+/// start and the fine grid, 11 of 40 missed, some by 90 %).
+#[test]
+fn random_rational_with_delay_recovered() {
+    let mut rng = Rng(2026);
+    let w = logspace(-2.0, 1.5, 120);
+    let (mut failures, mut misses) = (Vec::new(), Vec::new());
+    let orders = [(1usize, 2usize), (2, 3), (1, 3), (2, 2)];
+    for case in 0..40 {
+        let (m, n) = orders[case % 4];
+        // roots: pairs complex with probability 1/2
+        let mut roots = |k: usize, rng: &mut Rng| -> seigyo::Poly {
+            let mut p = seigyo::Poly::new(vec![1.0]);
+            let mut left = k;
+            while left > 0 {
+                let r = 0.3 * (5.0f64 / 0.3).powf(rng.uniform());
+                if left >= 2 && rng.uniform() < 0.5 {
+                    let z = 0.2 + 0.7 * rng.uniform();
+                    p = &p * &seigyo::Poly::new(vec![1.0, 2.0 * z * r, r * r]);
+                    left -= 2;
+                } else {
+                    p = &p * &seigyo::Poly::new(vec![1.0, r]);
+                    left -= 1;
+                }
+            }
+            p
+        };
+        let num = roots(m, &mut rng).scale(0.5 + 2.0 * rng.uniform());
+        let den = roots(n, &mut rng);
+        let tau = 0.02 * 50f64.powf(rng.uniform());
+        let g = Tf::with_delay(num, den, tau).unwrap();
+        let form = Form::parse(&format!("tf:{m}/{n}")).unwrap();
+        match fit_frd(&frd_of(&g, &w), form, &FitOptions::default()) {
+            Ok(f) => {
+                let worst = w
+                    .iter()
+                    .map(|&x| ((f.model.eval_jw(x) - g.eval_jw(x)) / g.eval_jw(x)).norm())
+                    .fold(0.0f64, f64::max);
+                let dt = (value(&f, "tau_s") - tau).abs();
+                if !(worst < 1e-6 && dt < 1e-6) {
+                    misses.push(format!(
+                        "case {case} {g}: worst {worst:.2e}, tau {} vs {tau}",
+                        value(&f, "tau_s")
+                    ));
+                }
+                if !(worst < 1e-2) {
+                    failures.push(format!("case {case} {g}: worst {worst:.2e}"));
+                }
+            }
+            Err(e) => failures.push(format!("case {case} {g}: {e}")),
+        }
+    }
+    eprintln!("{} of 40 not exact:\n{}", misses.len(), misses.join("\n"));
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert!(misses.len() <= 3, "{}", misses.join("\n"));
 }

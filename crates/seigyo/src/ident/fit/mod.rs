@@ -1203,8 +1203,72 @@ fn refine_frd(
     })
 }
 
-/// Delay guess (s) from the slope of the unwrapped phase over the upper half of the lines.
-fn phase_slope_delay(w: &[f64], h: &[C64]) -> f64 {
+/// Golden-section minimum of `f` on `[x0, x3]`, to a bracket of `tol`: `(x, f(x))`.
+fn golden<F: Fn(f64) -> f64>(mut x0: f64, mut x3: f64, tol: f64, f: F) -> (f64, f64) {
+    let gr = 0.5 * (5f64.sqrt() - 1.0);
+    let mut x1 = x3 - gr * (x3 - x0);
+    let mut x2 = x0 + gr * (x3 - x0);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..60 {
+        if x3 - x0 <= tol {
+            break;
+        }
+        if f1 <= f2 {
+            x3 = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = x3 - gr * (x3 - x0);
+            f1 = f(x1);
+        } else {
+            x0 = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = x0 + gr * (x3 - x0);
+            f2 = f(x2);
+        }
+    }
+    if f1 <= f2 { (x1, f1) } else { (x2, f2) }
+}
+
+/// A start for a rational form with a delay: the group delay `-d arg H/dw` of the top tenth of the lines
+/// (at least three) is the delay plus the rational part's own group delay there; the latter is taken from
+/// the rational part fitted (Sanathanan–Koerner) at the current delay estimate, and the estimate updated,
+/// `tau <- gd_H - gd_R(tau)`, until it settles (at most 8 times). Internal parameters, the delay held
+/// for the rational part's final LM.
+fn group_delay_start(
+    form: Form,
+    lines: &Lines,
+    w: &[f64],
+    (a, b): (f64, f64),
+    ws: f64,
+) -> Option<(f64, Vec<f64>)> {
+    let di = form.delay_index()?;
+    let n = w.len();
+    let m = (n / 10).max(3).min(n);
+    let top = n - m..n;
+    let gd_h = phase_slope(&w[top.clone()], &lines.h[top.clone()]);
+    let mut tau = gd_h.clamp(a, b);
+    let mut grad = vec![C64::new(0.0, 0.0); form.n_params()];
+    for _ in 0..8 {
+        let mut th = init_at_delay(form, lines, tau * ws, 30)?;
+        th[di] = 0.0;
+        let r: Vec<C64> = top
+            .clone()
+            .map(|k| eval_grad(form, &th, lines.nu[k], &mut grad))
+            .collect();
+        let next = (gd_h - phase_slope(&w[top.clone()], &r)).clamp(a, b);
+        let done = (next - tau).abs() <= 1e-9 * (tau.abs() + 1.0 / w[n - 1]);
+        tau = next;
+        if done {
+            break;
+        }
+    }
+    profile(form, lines, tau * ws, 30, 60).map(|x| (tau, x.1))
+}
+
+/// `-d arg H/dw` (s) by least squares over the upper half of the lines, the phase unwrapped (not clamped:
+/// a rational part's group delay may be negative).
+fn phase_slope(w: &[f64], h: &[C64]) -> f64 {
     let n = w.len();
     if n < 2 {
         return 0.0;
@@ -1215,21 +1279,21 @@ fn phase_slope_delay(w: &[f64], h: &[C64]) -> f64 {
     ph.push(prev);
     for z in &h[1..] {
         let a = z.arg();
-        let mut d = a - prev;
-        while d > core::f64::consts::PI {
-            d -= 2.0 * core::f64::consts::PI;
-            off -= 2.0 * core::f64::consts::PI;
+        let d = a - prev;
+        if d > core::f64::consts::PI {
+            off -= 2.0
+                * core::f64::consts::PI
+                * ((d + core::f64::consts::PI) / (2.0 * core::f64::consts::PI)).floor();
+        } else if d < -core::f64::consts::PI {
+            off += 2.0
+                * core::f64::consts::PI
+                * ((-d + core::f64::consts::PI) / (2.0 * core::f64::consts::PI)).floor();
         }
-        while d < -core::f64::consts::PI {
-            d += 2.0 * core::f64::consts::PI;
-            off += 2.0 * core::f64::consts::PI;
-        }
-        let _ = d;
         ph.push(a + off);
         prev = a;
     }
-    let s = n / 2;
-    let (ws, ps) = (&w[s.min(n - 2)..], &ph[s.min(n - 2)..]);
+    let s = (n / 2).min(n - 2);
+    let (ws, ps) = (&w[s..], &ph[s..]);
     let m = ws.len() as f64;
     let wm = ws.iter().sum::<f64>() / m;
     let pm = ps.iter().sum::<f64>() / m;
@@ -1238,11 +1302,12 @@ fn phase_slope_delay(w: &[f64], h: &[C64]) -> f64 {
         num += (x - wm) * (y - pm);
         den += (x - wm) * (x - wm);
     }
-    if den > 0.0 {
-        (-num / den).max(0.0)
-    } else {
-        0.0
-    }
+    if den > 0.0 { -num / den } else { 0.0 }
+}
+
+/// Delay guess (s) from the slope of the unwrapped phase over the upper half of the lines, at least 0.
+fn phase_slope_delay(w: &[f64], h: &[C64]) -> f64 {
+    phase_slope(w, h).max(0.0)
 }
 
 /// Fits `form` to the frequency-response data by weighted complex least squares with the exact delay
@@ -1336,33 +1401,10 @@ pub fn fit_frd(frd: &Frd, form: Form, opts: &FitOptions) -> Result<ModelFit> {
                 continue; // not a contender (a runner-up within 10 % is what the notes name)
             }
             // golden-section search of the linear-fit cost V(tau) within one grid step either side
-            let cost_at = |tau: f64, _: &mut [C64]| {
+            let (x0, x3) = ((grid[i].0 - hstep).max(ta), (grid[i].0 + hstep).min(tb));
+            let (tau, fc) = golden(x0, x3, 1e-7 * hstep, |tau| {
                 profile(form, &lines, tau, 10, 15).map_or(f64::INFINITY, |x| x.0)
-            };
-            let (mut x0, mut x3) = ((grid[i].0 - hstep).max(ta), (grid[i].0 + hstep).min(tb));
-            let gr = 0.5 * (5f64.sqrt() - 1.0);
-            let mut x1 = x3 - gr * (x3 - x0);
-            let mut x2 = x0 + gr * (x3 - x0);
-            let (mut f1, mut f2) = (cost_at(x1, &mut grad), cost_at(x2, &mut grad));
-            for _ in 0..60 {
-                if x3 - x0 <= 1e-7 * hstep {
-                    break;
-                }
-                if f1 <= f2 {
-                    x3 = x2;
-                    x2 = x1;
-                    f2 = f1;
-                    x1 = x3 - gr * (x3 - x0);
-                    f1 = cost_at(x1, &mut grad);
-                } else {
-                    x0 = x1;
-                    x1 = x2;
-                    f1 = f2;
-                    x2 = x0 + gr * (x3 - x0);
-                    f2 = cost_at(x2, &mut grad);
-                }
-            }
-            let (tau, fc) = if f1 <= f2 { (x1, f1) } else { (x2, f2) };
+            });
             let (tau, fc) = if fc <= grid[i].1 {
                 (tau, fc)
             } else {
@@ -1370,6 +1412,43 @@ pub fn fit_frd(frd: &Frd, form: Form, opts: &FitOptions) -> Result<ModelFit> {
             };
             let th = profile(form, &lines, tau, 30, 30).map_or_else(|| grid[i].2.clone(), |x| x.1);
             starts.push((fc, th));
+        }
+        if let Form::Rational { .. } = form {
+            // A rational part's profile V(tau) is a needle in a plateau: away from the true delay the
+            // linear fits settle on other branches (nearly cancelling pole-zero pairs) and only within a
+            // few 1/(10 w_max) of the delay does the cost fall to the data's level. The coarse grid steps
+            // over it; the delay read off the top lines' group delay, corrected by the fitted rational
+            // part's own group delay there (a fixed-point iteration), lands inside it.
+            let top = group_delay_start(form, &lines, &frd.freq_rad_s, (a, b), ws);
+            if let Some((tau, th)) = top {
+                starts.push((0.0, th));
+                // and a fine grid (step pi/(32 w_max)) one phase wrap either side of that delay
+                let fine = core::f64::consts::PI / (32.0 * wmax);
+                let half = core::f64::consts::PI / wmax;
+                let (fa, fb) = ((tau - half).max(a), (tau + half).min(b));
+                if fb > fa {
+                    let nf = ((fb - fa) / fine).ceil() as usize;
+                    let mut bestf: Option<(f64, f64)> = None;
+                    for i in 0..=nf {
+                        let t = (fa + (fb - fa) * i as f64 / nf.max(1) as f64) * ws;
+                        if let Some((c, _)) = profile(form, &lines, t, 6, 8)
+                            && bestf.is_none_or(|b| c < b.1)
+                        {
+                            bestf = Some((t, c));
+                        }
+                    }
+                    if let Some((t0, _)) = bestf {
+                        let step = fine * ws;
+                        let (x0, x3) = ((t0 - step).max(ta), (t0 + step).min(tb));
+                        let (t, fc) = golden(x0, x3, 1e-7 * step, |t| {
+                            profile(form, &lines, t, 10, 15).map_or(f64::INFINITY, |x| x.0)
+                        });
+                        if let Some((_, th)) = profile(form, &lines, t, 30, 30) {
+                            starts.push((fc, th));
+                        }
+                    }
+                }
+            }
         }
     } else {
         (lo, hi) = lo_hi(0.0, 0.0);
