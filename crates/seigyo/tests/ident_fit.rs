@@ -813,7 +813,7 @@ fn random_rational_with_delay_recovered() {
     for case in 0..40 {
         let (m, n) = orders[case % 4];
         // roots: pairs complex with probability 1/2
-        let mut roots = |k: usize, rng: &mut Rng| -> seigyo::Poly {
+        let roots = |k: usize, rng: &mut Rng| -> seigyo::Poly {
             let mut p = seigyo::Poly::new(vec![1.0]);
             let mut left = k;
             while left > 0 {
@@ -847,7 +847,7 @@ fn random_rational_with_delay_recovered() {
                         value(&f, "tau_s")
                     ));
                 }
-                if !(worst < 1e-2) {
+                if worst.is_nan() || worst >= 1e-2 {
                     failures.push(format!("case {case} {g}: worst {worst:.2e}"));
                 }
             }
