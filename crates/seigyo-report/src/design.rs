@@ -100,6 +100,8 @@ pub struct File {
     /// The `[simulation]` section: a block diagram simulated with the hybrid simulator (nonlinear blocks,
     /// sampled controllers, exact delays; [`seigyo::sim::spec`]).
     pub simulation: Option<seigyo::sim::spec::SimSpec>,
+    /// The `[relay]` section: relay autotuning on the plant ([`crate::relay`]).
+    pub relay: Option<crate::relay::RelaySpec>,
 }
 
 #[derive(Debug, Deserialize, Serialize, Default, Clone)]
@@ -343,10 +345,13 @@ pub struct Report {
     pub html: String,
     /// The figures: `(file name, kind, SVG text)`.
     pub figures: Vec<(String, String, String)>,
+    /// Data files written beside `results.json`: `(file name, text)` (the relay experiment's record).
+    pub data: Vec<(String, String)>,
 }
 
 impl Report {
-    /// Writes `results.json`, `report.md` with the SVGs and `report.html` into `out` (created).
+    /// Writes `results.json`, `report.md` with the SVGs, `report.html` and the data files into `out`
+    /// (created).
     pub fn write(&self, out: &Path) -> Result<(), DesignError> {
         std::fs::create_dir_all(out)
             .map_err(|x| DesignError::Input(format!("cannot create {}: {x}", out.display())))?;
@@ -357,6 +362,9 @@ impl Report {
         };
         for (file, _, svg) in &self.figures {
             write(file, svg)?;
+        }
+        for (file, text) in &self.data {
+            write(file, text)?;
         }
         write(
             "results.json",
@@ -381,7 +389,7 @@ pub fn build(text: &str, origin: &str) -> Result<Report, DesignError> {
         DesignError::Input(format!("{}: {}{x}", path.display(), failing_design(text)))
     })?;
     let (f, ident) = resolve_plant(f, origin)?;
-    let (g, designs, step) = evaluate(&f, origin)?;
+    let (g, designs, step, relay) = evaluate_all(&f, origin)?;
     let sim = match &f.simulation {
         Some(spec) => {
             let dir = Path::new(origin).parent().unwrap_or(Path::new("."));
@@ -403,6 +411,16 @@ pub fn build(text: &str, origin: &str) -> Result<Report, DesignError> {
                 ..Default::default()
             },
         );
+    }
+    if relay.is_some()
+        && !plots.iter().any(|p| p.kind == "relay")
+        && !plots.iter().any(|p| p.file == "relay")
+    {
+        plots.push(PlotSpec {
+            kind: "relay".into(),
+            file: "relay".into(),
+            ..Default::default()
+        });
     }
     if sim.is_some()
         && !plots.iter().any(|p| p.kind == "simulation")
@@ -485,6 +503,16 @@ pub fn build(text: &str, origin: &str) -> Result<Report, DesignError> {
             )
             .map(|fig| (fig, None)),
             (None, "simulation") => Err("plot kind simulation needs a [simulation] section".into()),
+            (_, "relay") => match &relay {
+                Some(run) => crate::relay::figure(
+                    run,
+                    p.title
+                        .as_deref()
+                        .unwrap_or("Relay autotuning: the limit cycle"),
+                )
+                .map(|fig| (fig, None)),
+                None => Err("plot kind relay needs a [relay] section".into()),
+            },
             _ => figure(&g, &f.plant.expr, &ctx, p, &chosen, &code),
         };
         let (mut fig, data) = drawn.map_err(|x| {
@@ -538,6 +566,9 @@ pub fn build(text: &str, origin: &str) -> Result<Report, DesignError> {
     if let Some(id) = &ident {
         results["identification"] = crate::identification::results(id);
     }
+    if let Some(run) = &relay {
+        results["relay"] = crate::relay::results(run);
+    }
     // The report: one list of tables and paragraphs, written as Markdown and as HTML.
     let mut blocks = page::blocks(
         f.notes.as_deref(),
@@ -550,16 +581,29 @@ pub fn build(text: &str, origin: &str) -> Result<Report, DesignError> {
         blocks.insert(0, page::Block::Para(crate::identification::summary(id)));
         blocks.insert(0, page::Block::Heading("Identification".into()));
     }
+    if let Some(run) = &relay {
+        blocks.extend(crate::relay::blocks(run));
+    }
     if let Some(res) = &sim {
         blocks.push(page::Block::Heading("Simulation".into()));
         blocks.push(page::Block::Para(crate::simulation::summary(res)));
     }
     let (md, html) = page::render(&title, &g, &blocks, &figures);
+    let data = relay
+        .iter()
+        .map(|run| {
+            (
+                crate::relay::RECORD_FILE.to_string(),
+                crate::relay::record_csv(run),
+            )
+        })
+        .collect();
     Ok(Report {
         results,
         markdown: md,
         html,
         figures,
+        data,
     })
 }
 
@@ -588,11 +632,30 @@ pub fn evaluate(
     f: &File,
     origin: &str,
 ) -> Result<(Tf, Vec<Designed>, seigyo::time::StepOptions), DesignError> {
+    evaluate_all(f, origin).map(|(g, d, step, _)| (g, d, step))
+}
+
+/// What [`evaluate`] gives, and the `[relay]` experiment (run before the designs: `use` makes one of its
+/// controllers a design, appended after the file's).
+type Evaluated = (
+    Tf,
+    Vec<Designed>,
+    seigyo::time::StepOptions,
+    Option<crate::relay::RelayRun>,
+);
+
+fn evaluate_all(f: &File, origin: &str) -> Result<Evaluated, DesignError> {
     let path = Origin(origin);
     if f.plant.data.is_some() {
         // a plant from data: identified first (the front ends call `build`, which does it once)
         let (f, _) = resolve_plant(f.clone(), origin)?;
-        return evaluate(&f, origin);
+        return evaluate_all(&f, origin);
+    }
+    if f.relay.is_some() && f.plant.expr.is_empty() {
+        return Err(DesignError::Input(format!(
+            "{}: [relay] needs a [plant] (the experiment runs on it)",
+            path.display()
+        )));
     }
     let g = if f.plant.expr.is_empty() && f.design.is_empty() && f.simulation.is_some() {
         // a file that only simulates: no plant (plots that need one say so)
@@ -629,19 +692,32 @@ pub fn evaluate(
         roots,
         plant_expr: &f.plant.expr,
     };
+    let at = |e: DesignError| e.map(|x| format!("{}: {x}", path.display()));
+    let relay = match &f.relay {
+        Some(spec) => {
+            let run = crate::relay::run(spec, &g).map_err(at)?;
+            let made = crate::relay::design(spec, &run).map_err(at)?;
+            Some((run, made))
+        }
+        None => None,
+    };
     let mut designs = Vec::new();
     let mut names = BTreeMap::new();
-    for d in &f.design {
+    let relay_design = relay.as_ref().and_then(|(_, d)| d.as_ref());
+    for d in f.design.iter().chain(relay_design) {
         if names.insert(d.name.clone(), ()).is_some() {
             return Err(DesignError::Input(format!(
-                "{}: two designs are named '{}'",
+                "{}: two designs are named '{}'{}",
                 path.display(),
-                d.name
+                d.name,
+                if relay_design.is_some_and(|r| r.name == d.name) {
+                    " ([relay] use makes a design of that name)"
+                } else {
+                    ""
+                }
             )));
         }
-        designs.push(
-            design_one(&g, d, &ctx).map_err(|e| e.map(|x| format!("{}: {x}", path.display())))?,
-        );
+        designs.push(design_one(&g, d, &ctx).map_err(at)?);
     }
-    Ok((g, designs, ctx.step))
+    Ok((g, designs, ctx.step, relay.map(|(run, _)| run)))
 }

@@ -491,7 +491,7 @@ pub(crate) fn figure(
         }
         other => {
             return Err(format!(
-                "unknown plot kind '{other}' (step, disturbance, bode, nyquist, pzmap, sweep, delays, cdm, smith, pade, roots, gain-limits, digital)"
+                "unknown plot kind '{other}' (step, disturbance, bode, nyquist, pzmap, sweep, delays, cdm, smith, pade, roots, gain-limits, digital, simulation, identification, relay)"
             ));
         }
     };

@@ -269,6 +269,7 @@ pub fn to_file(d: &Doc, solve: bool) -> Result<File, Vec<FieldError>> {
         design: vec![ds],
         plot: vec![],
         simulation: None,
+        relay: None,
     })
 }
 
