@@ -227,6 +227,69 @@ fn relay_limit_cycle_matches_its_closed_form() {
     assert!(v["rules"].as_array().unwrap().len() >= 3);
 }
 
+/// A design file's `[relay]` section through `seigyo design`: the same cycle and the same JSON names as
+/// `seigyo relay --json` on the plant, `relay.svg` and `relay.csv` written; a mistake in the section is exit
+/// 2 with the key named, a relay the output cannot swing past exit 1.
+#[test]
+fn design_file_relay_section() {
+    let d = dir("relay-design");
+    let file = d.join("relay.toml");
+    let plant = "2*exp(-0.5*s)/(s+1)";
+    std::fs::write(
+        &file,
+        format!("[plant]\nexpr = \"{plant}\"\n[relay]\namplitude = 1.0\nuse = \"zn-pid\"\n"),
+    )
+    .unwrap();
+    let out = d.join("out");
+    let (code, stdout, err) = seigyo(&[
+        "--json",
+        "design",
+        file.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    let r = &v["relay"];
+    let cli = json(&["relay", "--plant", plant, "--amplitude", "1"]);
+    for key in [
+        "period_s",
+        "amplitude",
+        "ku",
+        "ku_describing_function",
+        "tu_s",
+    ] {
+        assert_eq!(r[key], cli[key], "{key}");
+    }
+    assert_eq!(r["exact"], cli["exact"]);
+    assert_eq!(r["rules"], cli["rules"]);
+    assert_eq!(v["designs"][0]["name"], "relay zn-pid");
+    assert!(out.join("relay.svg").exists() && out.join("relay.csv").exists());
+    for (body, code_wanted, needle) in [
+        ("[relay]\namplitude = -1.0\n", 2, "amplitude"),
+        ("[relay]\nhysteresis = -1.0\n", 2, "hysteresis"),
+        (
+            "[relay]\namplitude = 1.0\nperiod = 3\n",
+            2,
+            "unknown field `period`",
+        ),
+        ("[relay]\nhysteresis = 5.0\n", 1, "no settled limit cycle"),
+    ] {
+        std::fs::write(&file, format!("[plant]\nexpr = \"{plant}\"\n{body}")).unwrap();
+        let (code, _, err) = seigyo(&[
+            "design",
+            file.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, code_wanted, "{body}: {err}");
+        assert!(
+            err.contains(needle) && !err.contains("panicked"),
+            "{body}: {err}"
+        );
+    }
+}
+
 #[test]
 fn bad_data_is_refused_with_the_problem_named() {
     let d = dir("bad");

@@ -258,7 +258,7 @@ pub fn run(spec: &RelaySpec, g: &Tf) -> Result<RelayRun, DesignError> {
 }
 
 /// The rule's controller that `use` names, from the run.
-fn chosen<'a>(run: &'a RelayRun, c: RelayController) -> Result<&'a RelayTuning, DesignError> {
+fn chosen(run: &RelayRun, c: RelayController) -> Result<&RelayTuning, DesignError> {
     run.result
         .rules
         .iter()

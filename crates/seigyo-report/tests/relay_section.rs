@@ -4,8 +4,8 @@
 //! files written, and every mistake in the section refused with its key named.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may unwrap (workspace lints: library code only)
 
-use serde_json::Value;
 use seigyo_report::design;
+use serde_json::Value;
 
 /// `K e^{-Ls}/(Ts + 1)` with `K = 2`, `L = 0.05`, `T = 0.1`.
 const K: f64 = 2.0;
@@ -44,7 +44,10 @@ fn exact_ultimate_point() -> (f64, f64) {
         }
     }
     let w = 0.5 * (a + b);
-    ((1.0 + (w * T).powi(2)).sqrt() / K, std::f64::consts::TAU / w)
+    (
+        (1.0 + (w * T).powi(2)).sqrt() / K,
+        std::f64::consts::TAU / w,
+    )
 }
 
 /// Ideal relay, `d = 0.5`: amplitude `K d (1 - e^{-L/T})`, half-period `L + T ln(2 - e^{-L/T})` (Åström &
@@ -92,7 +95,11 @@ fn ideal_relay_on_fopdt_matches_the_closed_forms() {
     assert!((num(zn, "ti_s") - 0.5 * tu_r).abs() < 1e-12);
     assert!((num(zn, "td_s") - 0.125 * tu_r).abs() < 1e-12);
     assert!((num(&zn["pid"], "ki") - 0.6 * ku_r / (0.5 * tu_r)).abs() < 1e-9);
-    assert!(rules.iter().all(|t| t["closed_loop"]["stable"].is_boolean()));
+    assert!(
+        rules
+            .iter()
+            .all(|t| t["closed_loop"]["stable"].is_boolean())
+    );
     // the options it ran with, the record's file, no design without `use`
     assert_eq!(r["options"]["amplitude"], 0.5);
     assert_eq!(r["file"], "relay.csv");
@@ -111,7 +118,10 @@ fn ideal_relay_on_fopdt_matches_the_closed_forms() {
             .collect()
     };
     let p = row("period P = Tu (s)");
-    assert!((p[1].parse::<f64>().unwrap() - 2.0 * half).abs() < 5e-7, "{p:?}");
+    assert!(
+        (p[1].parse::<f64>().unwrap() - 2.0 * half).abs() < 5e-7,
+        "{p:?}"
+    );
     assert!((p[2].parse::<f64>().unwrap() - tu).abs() < 5e-7, "{p:?}");
     let a = row("amplitude a");
     assert!((a[1].parse::<f64>().unwrap() - amp).abs() < 5e-7, "{a:?}");
@@ -199,7 +209,10 @@ fn figure_and_record_are_written() {
     assert!(svg.contains("<svg") && svg.contains("time (s)") && !svg.contains("NaN"));
     assert!(svg.contains("relay output u") && svg.contains("plant output y"));
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
-    assert!(md.contains("![relay](relay.svg)") && md.contains("`relay.csv`"), "{md}");
+    assert!(
+        md.contains("![relay](relay.svg)") && md.contains("`relay.csv`"),
+        "{md}"
+    );
     let csv = std::fs::read_to_string(dir.join("relay.csv")).unwrap();
     let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
     assert_eq!(lines.next(), Some("t,u,y"));
@@ -265,7 +278,10 @@ fn mistakes_name_the_key() {
         ("[relay]\namplitud = 1.0\n", "unknown field `amplitud`"),
         ("[relay]\nrules = [\"magic\"]\n", "unknown variant `magic`"),
         ("[relay]\nrules = []\n", "rules"),
-        ("[relay]\nuse = \"amigo-pd\"\n", "unknown variant `amigo-pd`"),
+        (
+            "[relay]\nuse = \"amigo-pd\"\n",
+            "unknown variant `amigo-pd`",
+        ),
         (
             "[relay]\nrules = [\"zn\"]\nuse = \"amigo-pid\"\n",
             "use = \"amigo-pid\"",
@@ -289,7 +305,10 @@ fn mistakes_name_the_key() {
     }
     // no plant to run on
     let e = design::build("[relay]\namplitude = 1.0\n", "relay_test.toml").unwrap_err();
-    assert!(e.is_input() && e.message().contains("[relay] needs a [plant]"), "{e:?}");
+    assert!(
+        e.is_input() && e.message().contains("[relay] needs a [plant]"),
+        "{e:?}"
+    );
     // a negative plant gain: the relay in negative feedback does not oscillate (the file's mistake)
     let e = design::build(
         "[plant]\nexpr = \"-exp(-0.1*s)/(s+1)\"\n[relay]\n",
@@ -300,5 +319,8 @@ fn mistakes_name_the_key() {
     // hysteresis the output cannot swing past (K d = 2): no cycle, a computation without an answer
     let e = build("[relay]\nhysteresis = 3.0\n").unwrap_err();
     assert!(!e.is_input(), "{e:?}");
-    assert!(e.message().contains("[relay]") && e.message().contains("no settled limit cycle"), "{e:?}");
+    assert!(
+        e.message().contains("[relay]") && e.message().contains("no settled limit cycle"),
+        "{e:?}"
+    );
 }
