@@ -4,7 +4,7 @@
 //! section's keys, keeps the rules asked for, makes one rule's controller a design of the file when `use`
 //! names it, draws the limit cycle, and writes the report's "Relay autotuning" section and the `relay`
 //! entry of `results.json` (the CLI's `seigyo relay --json` fields, from the same core types, with the
-//! experiment's record and the options).
+//! options it ran with), and the experiment's record as `relay.csv` (as the CLI's `-o`).
 //!
 //! ```toml
 //! [relay]
@@ -431,6 +431,15 @@ fn opt(x: Option<f64>) -> String {
     x.map(fmt).unwrap_or_else(|| "-".into())
 }
 
+/// A margin of a checked loop: `inf` when it has none (no crossing), as the summary table; `-` unchecked.
+fn margin(x: Option<Option<f64>>) -> String {
+    match x {
+        Some(Some(v)) => fmt(v),
+        Some(None) => "inf".into(),
+        None => "-".into(),
+    }
+}
+
 /// The report's section: what ran, the estimates against the exact ultimate point, the rules'
 /// controllers with their closed loops on the plant, and the experiment's notes.
 pub(crate) fn blocks(run: &RelayRun) -> Vec<Block> {
@@ -448,7 +457,7 @@ pub(crate) fn blocks(run: &RelayRun) -> Vec<Block> {
         relay += &format!(", set point {}", fmt(o.setpoint));
     }
     out.push(Block::Para(format!(
-        "A relay ({relay}) in feedback with the plant, its delay exact, simulated until the limit cycle \
+        "A relay ({relay}) in feedback with the plant (delays exact), simulated until the limit cycle \
          settled ({} periods from t = {} s agreeing to {:e}; the run is in `{RECORD_FILE}`): period P = {} s, amplitude a = {} (y from {} \
          to {}), relay on for {} s of each period. Ku by the describing function is 4d/(pi sqrt(a^2 - \
          hysteresis^2)); the refined Ku is |U1|/|Y1| from the cycle's fundamentals, the identified point \
@@ -545,8 +554,8 @@ pub(crate) fn blocks(run: &RelayRun) -> Vec<Block> {
                     Some(_) => "NO".into(),
                     None => "-".into(),
                 },
-                opt(cl.and_then(|c| c.gain_margin)),
-                opt(cl.and_then(|c| c.phase_margin_deg)),
+                margin(cl.map(|c| c.gain_margin)),
+                margin(cl.map(|c| c.phase_margin_deg)),
             ]
         })
         .collect();
