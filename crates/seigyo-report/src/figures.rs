@@ -243,7 +243,7 @@ pub(crate) fn figure(
             let mut lines = Vec::new();
             for d in ds {
                 let r =
-                    seigyo::stability::characteristic_roots(d.lp.reference.den(), 12).map_err(e)?;
+                    seigyo::stability::characteristic_roots(&d.lp.characteristic, 12).map_err(e)?;
                 lines.push(
                     seigyo_plot::Line::new(
                         d.name.clone(),

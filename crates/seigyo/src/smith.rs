@@ -195,6 +195,7 @@ pub fn loops(p: &Tf, sp: &SmithPredictor) -> Result<crate::design::Loop> {
         controller: None,
         reference_controller: None,
         smith: Some(sp.clone()),
+        characteristic: x.clone(),
     })
 }
 

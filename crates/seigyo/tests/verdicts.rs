@@ -158,3 +158,86 @@ fn sensitivity_peaks_unbounded_and_spiralling() {
         s.ms_w_rad_s
     );
 }
+
+/// Issue 18 item 1: a CDM design's roots and verdict are those of its characteristic (quasi-)polynomial
+/// `P(s) = Ac Ap + Bc Bp e^{-Ls}` (the loop's [`characteristic`](seigyo::design::Loop::characteristic)),
+/// never of a transfer function that also holds the zeros of `Bc`. Independent truths:
+/// - seed 003's plant `Ap = 0.25 s^3 + 1.25 s^2 + s`, `Bp = 1` with `Ac = 1`, `Bc = -0.5 s + 0.3`: `P =
+///   0.25 s^3 + 1.25 s^2 + 0.5 s + 0.3` by hand, Hurwitz (all coefficients positive and `a2 a1 = 0.625 >
+///   a3 a0 = 0.075`), three roots with the sum `-a2/a3 = -5` and the product `-a0/a3 = -1.2` (Vieta); `Bc`'s
+///   zero `+0.6` is no root;
+/// - seed 003's design `Bc = 2.125 s + 3.125`: `P = 0.25 s^3 + 1.25 s^2 + 3.125 s + 3.125`, three roots
+///   (sum -5, product -12.5), `-k0/k1 = -1.4706` none of them;
+/// - `Ap = s`, `Bp = 1`, `Ac = 1`, `Bc = k`, `L = 1`: `s + k e^{-s}` is stable exactly for `0 < k < pi/2`
+///   (Hayes 1950); at `k = pi/2` its rightmost roots are `+-i pi/2`.
+#[test]
+fn cdm_roots_and_verdict_come_from_the_characteristic_polynomial() {
+    use seigyo::Poly;
+    use seigyo::cdm::control_loop;
+    use seigyo::design::AnalysisOptions;
+    let ap = Poly::new([0.25, 1.25, 1.0, 0.0]);
+    let bp = Poly::new([1.0]);
+    let opts = AnalysisOptions {
+        roots: 12,
+        ..Default::default()
+    };
+    for (bc, want, sum, product) in [
+        (vec![-0.5, 0.3], vec![0.25, 1.25, 0.5, 0.3], -5.0, -1.2),
+        (
+            vec![2.125, 3.125],
+            vec![0.25, 1.25, 3.125, 3.125],
+            -5.0,
+            -12.5,
+        ),
+    ] {
+        let bcp = Poly::new(bc.clone());
+        let ba = Poly::constant(want[3]);
+        let lp = control_loop(&ap, &bp, 0.0, &Poly::new([1.0]), &bcp, &ba).unwrap();
+        let p = lp.characteristic.as_poly().unwrap();
+        assert_eq!(p.coeffs(), want.as_slice(), "Bc = {bcp}");
+        let a = lp.analyze(&opts).unwrap();
+        assert!(a.closed_loop_stable, "Bc = {bcp}: P = {p} is Hurwitz");
+        assert_eq!(a.roots.len(), 3, "Bc = {bcp}: {:?}", a.roots);
+        let s: seigyo::linalg::C64 = a.roots.iter().sum();
+        let pr = a
+            .roots
+            .iter()
+            .fold(seigyo::linalg::C64::new(1.0, 0.0), |x, r| x * r);
+        assert!((s.re - sum).abs() < 1e-9 && s.im.abs() < 1e-9, "{s}");
+        assert!((pr.re - product).abs() < 1e-9 && pr.im.abs() < 1e-9, "{pr}");
+        let zero_of_bc = -bc[1] / bc[0];
+        assert!(
+            a.roots.iter().all(|r| (r.re - zero_of_bc).abs() > 1e-3),
+            "Bc's zero {zero_of_bc} is listed as a root: {:?}",
+            a.roots
+        );
+        assert!(a.roots.iter().all(|r| r.re < 0.0));
+    }
+    let s = Poly::new([1.0, 0.0]);
+    let verdict = |k: f64| {
+        let lp = control_loop(
+            &s,
+            &Poly::new([1.0]),
+            1.0,
+            &Poly::new([1.0]),
+            &Poly::new([k]),
+            &Poly::new([k]),
+        )
+        .unwrap();
+        let terms = lp.characteristic.terms();
+        assert_eq!(terms.len(), 2, "{}", lp.characteristic);
+        assert_eq!((terms[0].0, terms[0].1.coeffs()), (0.0, &[1.0, 0.0][..]));
+        assert_eq!((terms[1].0, terms[1].1.coeffs()), (1.0, &[k][..]));
+        lp.analyze(&opts).unwrap()
+    };
+    assert!(verdict(1.5).closed_loop_stable);
+    assert!(!verdict(1.65).closed_loop_stable);
+    let edge = verdict(std::f64::consts::FRAC_PI_2);
+    assert!(
+        edge.roots
+            .iter()
+            .any(|r| r.re.abs() < 1e-8 && (r.im.abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-8),
+        "{:?}",
+        edge.roots
+    );
+}

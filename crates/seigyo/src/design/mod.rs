@@ -73,6 +73,12 @@ pub struct Loop {
     pub reference_controller: Option<Tf>,
     /// A Smith predictor's structure (its verdict includes the hidden plant modes).
     pub smith: Option<SmithPredictor>,
+    /// The closed loop's characteristic quasi-polynomial, delays exact: `Dg Dc + Ng Ncy e^{-Ls}` of
+    /// [`Loop::two_dof`] (for a CDM design `P(s) = Ac Ap + Bc Bp e^{-Ls}`), `X` of [`Loop::smith`] (the
+    /// hidden plant modes are in its verdict). Its zeros are the closed-loop roots and decide the verdict
+    /// ([`Loop::analyze`]); it is kept on its own, not read from a transfer function's denominator, which
+    /// may hold other factors (`(Ba/Bc) T` would hold the zeros of `Bc`).
+    pub characteristic: QuasiPoly,
 }
 
 impl Loop {
@@ -96,10 +102,11 @@ impl Loop {
             open_loop: Tf::new(ng * &ncyq, dg * &dcq)?,
             reference: Tf::new(ng * &ncrq, chr.clone())?,
             disturbance: Tf::new(ng * &dcq, chr.clone())?,
-            control: Tf::new(&ncrq * dg, chr)?,
+            control: Tf::new(&ncrq * dg, chr.clone())?,
             controller: Tf::rational(ncy.clone(), dc.clone()).ok(),
             reference_controller: Tf::rational(ncr.clone(), dc.clone()).ok(),
             smith: None,
+            characteristic: chr,
         })
     }
 
@@ -126,9 +133,9 @@ impl Loop {
     /// predictor's, a CDM design's and any method's.
     pub fn analyze(&self, opts: &AnalysisOptions<'_>) -> Result<LoopAnalysis> {
         let margins = crate::freq::margins(&self.open_loop)?;
-        // the closed-loop roots: of the characteristic quasi-polynomial, the reference's denominator (both
-        // constructors build it); a Smith predictor adds its hidden plant modes and its own verdict
-        let roots = crate::stability::characteristic_roots(self.reference.den(), opts.roots)?;
+        // the closed-loop roots: of the characteristic quasi-polynomial (both constructors keep it); a
+        // Smith predictor adds its hidden plant modes and its own verdict
+        let roots = crate::stability::characteristic_roots(&self.characteristic, opts.roots)?;
         let mut root_list: Vec<C64> = roots.roots.iter().map(|r| C64::new(r.re, r.im)).collect();
         let verdict = self
             .smith
