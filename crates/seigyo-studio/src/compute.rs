@@ -74,6 +74,27 @@ pub struct Evaluation {
     pub figures: Figures,
     /// Notes and warnings (a Padé model used, an unstable controller, ...).
     pub notes: Vec<String>,
+    /// The closed loop's characteristic (quasi-)polynomial and its rightmost roots: the verdict's
+    /// (`metrics.stable`), the roots plot's and the roots table's.
+    pub characteristic: Characteristic,
+}
+
+/// The characteristic equation the verdict is read from: for a CDM design `P(s) = Ac Ap + Bc Bp e^{-Ls}`,
+/// for any other rational controller `Dc Dg + Nc Ng e^{-Ls}`, for a Smith predictor its loop's `X(s)` and
+/// the plant modes it hides. All from the core's loop ([`seigyo::design::Loop::characteristic`]) and its
+/// analysis.
+#[derive(Clone, Debug, Serialize)]
+pub struct Characteristic {
+    /// What the polynomial is, in the method's names (`P(s) = Ac·Ap + Bc·Bp`).
+    pub label: String,
+    /// The (quasi-)polynomial.
+    pub polynomial: String,
+    /// Its rightmost roots (and a Smith predictor's hidden modes), rightmost first, `[re, im]`.
+    pub roots: Vec<[f64; 2]>,
+    /// True when the list is all of them (a polynomial of at most that degree, no delay).
+    pub complete: bool,
+    /// How many of `roots` are a Smith predictor's hidden plant modes (the last ones).
+    pub hidden: usize,
 }
 
 /// The plant as an expression in the grammar of the conventions (checked, degree bounded).
@@ -263,13 +284,49 @@ pub fn to_file(d: &Doc, solve: bool) -> Result<File, Vec<FieldError>> {
         analysis: Some(AnalysisSpec {
             settling_band: Some(d.settling_band),
             rise: None,
-            roots: Some(8),
+            roots: Some(ROOTS),
         }),
         spec: (!d.spec.is_empty()).then(|| d.spec.clone()),
         design: vec![ds],
         plot: vec![],
         simulation: None,
     })
+}
+
+/// How many characteristic roots the design screen lists (the rightmost).
+const ROOTS: usize = 12;
+
+/// The characteristic equation of a designed loop, from the core's loop and analysis.
+fn characteristic(d: &Designed, method: &str) -> Characteristic {
+    let q = &d.lp.characteristic;
+    let delayed = q.as_poly().is_none();
+    let label = match (method, d.lp.smith.is_some()) {
+        (_, true) => "X(s) of the Smith predictor's loop, and the plant modes it hides".to_string(),
+        ("cdm", _) if delayed => "P(s) = Ac·Ap + Bc·Bp·e^(−Ls)".to_string(),
+        ("cdm", _) => "P(s) = Ac·Ap + Bc·Bp".to_string(),
+        _ if delayed => "Dc·Dg + Nc·Ng·e^(−Ls) (1 + C G = 0)".to_string(),
+        _ => "Dc·Dg + Nc·Ng (1 + C G = 0)".to_string(),
+    };
+    let polynomial = match q.as_poly() {
+        Some(p) => seigyo::design::rounded_poly(p.coeffs()),
+        None => q.to_string(),
+    };
+    let hidden = d
+        .analysis
+        .verdict
+        .as_ref()
+        .map_or(0, |v| v.hidden_poles.len());
+    let roots: Vec<[f64; 2]> = d.analysis.roots.iter().map(|z| [z.re, z.im]).collect();
+    let complete = q
+        .as_poly()
+        .is_some_and(|p| roots.len() - hidden == p.degree());
+    Characteristic {
+        label,
+        polynomial,
+        roots,
+        complete,
+        hidden,
+    }
 }
 
 /// The document as a design file with its figures (for export).
@@ -378,7 +435,7 @@ pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
             let g = gamma.iter().copied().filter(|x| x.is_finite()).collect();
             (g, Some(*tau).filter(|t| t.is_finite()))
         }
-        _ => match d.lp.reference.den().as_poly() {
+        _ => match d.lp.characteristic.as_poly() {
             Some(p) => match seigyo::cdm::analyze(&p) {
                 Ok(a) => (a.gamma, Some(a.tau).filter(|t| t.is_finite())),
                 Err(_) => (vec![], None),
@@ -402,6 +459,7 @@ pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
         "design": d.design,
     });
     let parameters = parameters(&doc, &metrics);
+    let characteristic = characteristic(&d, &doc.method);
     Ok(Evaluation {
         controller: d.controller.clone(),
         doc,
@@ -409,6 +467,7 @@ pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
         metrics,
         figures,
         notes,
+        characteristic,
     })
 }
 
@@ -621,7 +680,7 @@ fn figures(
             Some(diagram_coeffs.coeffs().to_vec()),
             "Coefficient diagram",
         ),
-        _ => match d.lp.reference.den().as_poly() {
+        _ => match d.lp.characteristic.as_poly() {
             Some(p) => (Some(p.coeffs().to_vec()), "Coefficient diagram"),
             None => {
                 let m = seigyo::approx::pade(&d.lp.reference, 2, None)
@@ -729,22 +788,29 @@ fn figures(
         &marks,
     );
     bf.size = (640, 720);
-    // roots
-    let r = seigyo::stability::characteristic_roots(d.lp.reference.den(), 12)?;
-    let mut poles: Vec<(f64, f64)> = r.roots.iter().map(|z| (z.re, z.im)).collect();
-    // a Smith predictor's hidden plant poles are characteristic roots too
-    if let Some(sp) = &d.lp.smith {
-        if let Ok(v) = seigyo::smith::verdict(&d.plant, sp) {
-            poles.extend(v.hidden_poles.iter().map(|z| (z.re, z.im)));
-        }
-    }
-    let mut rf = seigyo_plot::pzmap_figure("Closed-loop characteristic roots", &poles, &[]);
+    // roots: the core's verdict's, of the characteristic (quasi-)polynomial (and a Smith predictor's
+    // hidden plant modes), never of a transfer function's denominator
+    let poles: Vec<(f64, f64)> = d.analysis.roots.iter().map(|z| (z.re, z.im)).collect();
+    let title = if d.method.name() == "cdm" {
+        "Roots of P(s) = Ac·Ap + Bc·Bp (closed loop)"
+    } else {
+        "Closed-loop characteristic roots"
+    };
+    let mut rf = seigyo_plot::pzmap_figure(title, &poles, &[]);
     // the imaginary axis always in view
     let (lo, hi) = poles
         .iter()
         .fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.0), b.max(p.0)));
     let pad = 0.08 * (hi - lo).max(1e-9);
     rf.panels[0].x_range = Some((lo - pad, hi + pad));
+    // both roots of each conjugate pair in view
+    let im = poles.iter().fold(0.0f64, |m, p| m.max(p.1.abs()));
+    let im = if im > 0.0 {
+        im
+    } else {
+        0.5 * (hi - lo).max(1e-9)
+    };
+    rf.panels[0].y_range = Some((-1.1 * im, 1.1 * im));
     rf.size = (640, 560);
     Ok(Figures {
         diagram,

@@ -305,23 +305,162 @@ impl IntoResponse for ApiError {
 
 type ApiResult = Result<Response, ApiError>;
 
-/// Parses a request body; an error names the field's path (`cdm.ac_deg: invalid type ...`).
+/// Parses a request body. A value that is not what its field takes (a number that is text, `null`, out
+/// of range or not whole) is refused naming the field in the document's terms (`plant.delay: a number is
+/// required (empty, not a number or out of range)`), never with the parser's wording or position.
 fn parse_json<T: for<'de> Deserialize<'de>>(b: &Bytes) -> Result<T, ApiError> {
     let de = &mut serde_json::Deserializer::from_slice(b);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let data = inner.classify() == serde_json::error::Category::Data;
-        if !data || path.is_empty() || path == "." {
-            ApiError::BadRequest(format!("invalid request body: {inner}"))
-        } else {
-            let field = path.strip_prefix("doc.").unwrap_or(&path).to_string();
-            ApiError::Fields(vec![FieldError::new(
-                &field,
-                format!("invalid value: {inner}"),
-            )])
-        }
+        body_error(&path, &inner)
     })
+}
+
+/// The parser's message without its position (`... at line 1 column 503`).
+fn without_position(e: &serde_json::Error) -> String {
+    let m = e.to_string();
+    match m.rfind(" at line ") {
+        Some(i) if m[i..].contains(" column ") => m[..i].to_string(),
+        _ => m,
+    }
+}
+
+/// What a field takes, in words, from the parser's `expected ...`.
+fn expected_words(msg: &str) -> Option<&'static str> {
+    let exp = msg.rsplit_once("expected ")?.1;
+    let e = exp.trim_end_matches(|c: char| c == '.' || c.is_whitespace());
+    Some(match e {
+        "f64" | "f32" => "a number (with a decimal point, e.g. 0.1)",
+        "usize" | "u64" | "u32" | "u16" | "u8" => "a whole number (0, 1, 2, ...)",
+        "i64" | "i32" => "a whole number",
+        "a boolean" => "true or false",
+        "a string" => "text",
+        _ if e.starts_with("a sequence") || e.starts_with("an array") => "a list",
+        _ => return None,
+    })
+}
+
+/// The error of a request body whose value at `path` (`doc.plant.delay`, `doc.cdm.gamma[1]`) the parser
+/// refused.
+fn body_error(path: &str, inner: &serde_json::Error) -> ApiError {
+    use serde_json::error::Category;
+    let msg = without_position(inner);
+    let located = !(path.is_empty() || path == ".");
+    match inner.classify() {
+        Category::Io | Category::Eof => {
+            ApiError::BadRequest(format!("the request body is incomplete JSON: {msg}"))
+        }
+        Category::Syntax if !(located && msg.contains("number out of range")) => {
+            ApiError::BadRequest(format!("the request body is not valid JSON: {msg}"))
+        }
+        _ if !located => ApiError::BadRequest(format!("invalid request body: {msg}")),
+        _ => {
+            // `doc.cdm.gamma[1]` is the field `cdm.gamma`, its entry 2
+            let p = path.strip_prefix("doc.").unwrap_or(path);
+            let (field, entry) = match p.find('[') {
+                Some(i) => {
+                    let n = p[i + 1..]
+                        .split(']')
+                        .next()
+                        .and_then(|x| x.parse::<usize>().ok());
+                    (&p[..i], n)
+                }
+                None => (p, None),
+            };
+            let what = if msg.contains("number out of range") {
+                "out of range: not a finite number".to_string()
+            } else if msg.starts_with("invalid type: null") {
+                match expected_words(&msg) {
+                    Some(w) => format!(
+                        "{w} is required (the value is empty, not a number or out of range)"
+                    ),
+                    None => "a value is required".to_string(),
+                }
+            } else if let (Some(w), Some(got)) = (
+                expected_words(&msg),
+                msg.strip_prefix("invalid type: ")
+                    .or_else(|| msg.strip_prefix("invalid value: "))
+                    .and_then(|r| r.split_once(", expected"))
+                    .map(|(g, _)| g.to_string()),
+            ) {
+                let got = got
+                    .replace("floating point ", "")
+                    .replace("integer ", "")
+                    .replace('`', "");
+                format!("{w} is required, not {got}")
+            } else {
+                msg.clone()
+            };
+            let what = match entry {
+                Some(n) => format!("entry {}: {what}", n + 1),
+                None => what,
+            };
+            ApiError::Fields(vec![FieldError::new(field, what)])
+        }
+    }
+}
+
+/// `[+-] digits [. digits] [(e|E) [+-] digits]` with at least one digit before the exponent.
+fn is_decimal(t: &str) -> bool {
+    let b = t.as_bytes();
+    let mut i = 0;
+    let run = |i: &mut usize| {
+        let s = *i;
+        while *i < b.len() && b[*i].is_ascii_digit() {
+            *i += 1;
+        }
+        *i - s
+    };
+    if i < b.len() && (b[i] == b'+' || b[i] == b'-') {
+        i += 1;
+    }
+    let mut n = run(&mut i);
+    if i < b.len() && b[i] == b'.' {
+        i += 1;
+        n += run(&mut i);
+    }
+    if n == 0 {
+        return false;
+    }
+    if i < b.len() && (b[i] == b'e' || b[i] == b'E') {
+        i += 1;
+        if i < b.len() && (b[i] == b'+' || b[i] == b'-') {
+            i += 1;
+        }
+        if run(&mut i) == 0 {
+            return false;
+        }
+    }
+    i == b.len()
+}
+
+/// A number typed into a field (a query parameter): decimal digits with an optional point and exponent,
+/// finite. A decimal comma is refused with the reading it would have had, never read as another number.
+fn strict_number(field: &str, text: &str) -> Result<f64, FieldError> {
+    let t = text.trim();
+    let digits = |x: &str| !x.is_empty() && x.bytes().all(|b| b.is_ascii_digit());
+    if t.is_empty() {
+        return Err(FieldError::new(field, "enter a number"));
+    }
+    if let Some((a, b)) = t.split_once(',') {
+        if digits(a.trim_start_matches(['+', '-'])) && digits(b) {
+            return Err(FieldError::new(
+                field,
+                format!("use a decimal point: {a}.{b}, not {t}"),
+            ));
+        }
+    }
+    if !is_decimal(t) {
+        return Err(FieldError::new(field, format!("'{t}' is not a number")));
+    }
+    match t.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err(FieldError::new(
+            field,
+            format!("'{t}' is out of range: not a finite number"),
+        )),
+    }
 }
 
 /// Runs `f` on the blocking pool, at most one computation per core at a time, within the deadline.
@@ -584,15 +723,44 @@ async fn remove(State(st): State<Arc<AppState>>, Path(id): Path<String>) -> ApiR
     Ok(Json(json!({"deleted": id})).into_response())
 }
 
-/// `format`: `toml` (a design file for `seigyo design`), `html` (the report), `runtime` (Rust for
-/// `seigyo-runtime`; `ts` and `algorithm` = `position` | `velocity`).
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+/// The query of `GET /api/designs/{id}/export`: `format` = `toml` (a design file for `seigyo design`),
+/// `html` (the report) or `runtime` (Rust for `seigyo-runtime`, with the sample time `ts` in seconds,
+/// default 0.01, and `algorithm` = `position` | `velocity`). Every value is read strictly: a `ts` that is
+/// not a positive number is refused naming `ts`, an unknown parameter naming itself.
 struct ExportQuery {
     format: String,
     ts: Option<f64>,
     algorithm: Option<String>,
-    token: Option<String>,
+}
+
+impl ExportQuery {
+    fn parse(pairs: Vec<(String, String)>) -> Result<ExportQuery, ApiError> {
+        let mut q = ExportQuery {
+            format: String::new(),
+            ts: None,
+            algorithm: None,
+        };
+        let mut format = None;
+        for (k, v) in pairs {
+            match k.as_str() {
+                "format" => format = Some(v),
+                "ts" => {
+                    q.ts = Some(strict_number("ts", &v).map_err(|e| ApiError::Fields(vec![e]))?)
+                }
+                "algorithm" => q.algorithm = Some(v),
+                "token" => {}
+                other => {
+                    return Err(ApiError::BadRequest(format!(
+                        "unknown export parameter '{other}' (format, ts, algorithm)"
+                    )));
+                }
+            }
+        }
+        q.format = format.ok_or_else(|| {
+            ApiError::BadRequest("an export names its format: toml, html or runtime".into())
+        })?;
+        Ok(q)
+    }
 }
 
 #[derive(Deserialize)]
@@ -651,7 +819,14 @@ fn export_body(
             Ok((r.html, "text/html; charset=utf-8", format!("{stem}.html")))
         }
         "runtime" => {
-            let code = compute::runtime_code(doc, ts.unwrap_or(0.01), alg.unwrap_or("position"))?;
+            let ts = ts.unwrap_or(0.01);
+            if !(ts > 0.0 && ts <= 1e4) {
+                return Err(ApiError::Fields(vec![FieldError::new(
+                    "ts",
+                    format!("the sample time must be positive (s), at most 1e4 s, not {ts}"),
+                )]));
+            }
+            let code = compute::runtime_code(doc, ts, alg.unwrap_or("position"))?;
             Ok((code, "text/x-rust; charset=utf-8", format!("{stem}.rs")))
         }
         other => Err(ApiError::BadRequest(format!(
@@ -681,10 +856,10 @@ async fn export_doc(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
 async fn export_saved(
     State(st): State<Arc<AppState>>,
     Path(id): Path<String>,
-    Query(q): Query<ExportQuery>,
+    Query(q): Query<Vec<(String, String)>>,
 ) -> ApiResult {
     let id = parse_id(&id)?;
-    let _ = q.token;
+    let q = ExportQuery::parse(q)?;
     let s = st.clone();
     let (b, t, f) = compute(&st, move || {
         let saved = s.store.get(id)?;
@@ -724,4 +899,77 @@ async fn compare(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
     })
     .await??;
     Ok(Json(v).into_response())
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    use super::*;
+
+    #[test]
+    fn numbers_are_read_strictly() {
+        for (t, v) in [
+            ("0.01", 0.01),
+            ("1e-3", 1e-3),
+            ("+2", 2.0),
+            (".5", 0.5),
+            ("5.", 5.0),
+        ] {
+            assert_eq!(strict_number("ts", t).unwrap(), v, "{t}");
+        }
+        for (t, words) in [
+            ("0,01", "use a decimal point: 0.01"),
+            ("", "enter a number"),
+            ("abc", "not a number"),
+            ("1e400", "out of range"),
+            ("inf", "not a number"),
+            ("NaN", "not a number"),
+            ("0x10", "not a number"),
+            ("1e", "not a number"),
+            (".", "not a number"),
+            ("1 2", "not a number"),
+        ] {
+            let e = strict_number("ts", t).unwrap_err();
+            assert_eq!(e.field, "ts");
+            assert!(e.message.contains(words), "{t}: {}", e.message);
+        }
+    }
+
+    #[test]
+    fn parser_errors_name_the_field_in_words() {
+        #[derive(Deserialize, Debug)]
+        #[allow(dead_code)]
+        struct R {
+            doc: Doc,
+        }
+        let fields = |body: &str| match parse_json::<R>(&Bytes::from(body.to_string())) {
+            Err(ApiError::Fields(f)) => f,
+            other => panic!("{body}: {other:?}"),
+        };
+        let f = fields(r#"{"doc": {"plant": {"delay": null}}}"#);
+        assert_eq!(f[0].field, "plant.delay");
+        assert!(f[0].message.starts_with("a number"), "{}", f[0].message);
+        let f = fields(r#"{"doc": {"cdm": {"ac_deg": 1.5}}}"#);
+        assert_eq!(f[0].field, "cdm.ac_deg");
+        assert_eq!(
+            f[0].message,
+            "a whole number (0, 1, 2, ...) is required, not 1.5"
+        );
+        let f = fields(r#"{"doc": {"cdm": {"gamma": [2.5, "x"]}}}"#);
+        assert_eq!(f[0].field, "cdm.gamma");
+        assert!(
+            f[0].message.starts_with("entry 2: a number"),
+            "{}",
+            f[0].message
+        );
+        let f = fields(r#"{"doc": {"spec": {"ms": 1e400}}}"#);
+        assert_eq!(
+            (f[0].field.as_str(), f[0].message.as_str()),
+            ("spec.ms", "out of range: not a finite number")
+        );
+        assert!(matches!(
+            parse_json::<R>(&Bytes::from("{\"doc\": {")),
+            Err(ApiError::BadRequest(_))
+        ));
+    }
 }

@@ -668,3 +668,167 @@ fn a_method_without_its_own_card_is_designed_from_its_params() {
     running.stop();
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 18 item 3: a value a field cannot take is refused naming that field, in words (never the
+/// parser's wording or its position, "expected f64 at line 1 column 503"); nothing is computed from it.
+/// Each body is the default document with one value replaced as a client could send it: `null` (what a
+/// browser's JSON makes of NaN or Infinity), text, a literal `1e400`, a fraction where a degree is whole.
+#[test]
+fn bad_values_are_refused_naming_the_field_in_words() {
+    let (running, c, dir) = studio(Duration::from_secs(30));
+    let doc = c.get("/api/default").json();
+    let h = c.host();
+    let post = |path: &str, body: &str| {
+        raw(
+            c.port,
+            "POST",
+            path,
+            &[
+                ("Host", &h),
+                ("X-Seigyo-Token", &c.token),
+                ("Content-Type", "application/json"),
+            ],
+            body.as_bytes(),
+        )
+    };
+    // `pointer` set to `literal` (raw JSON text: `1e400` cannot be built as a serde_json value)
+    let body = |pointer: &str, literal: &str, set: Option<&str>| -> String {
+        let mut d = doc.clone();
+        *d.pointer_mut(pointer).unwrap() = json!(987654.25);
+        let mut b = json!({"doc": d});
+        if let Some(key) = set {
+            b["set"] = json!({"key": key, "value": 0.5});
+        }
+        b.to_string().replacen("987654.25", literal, 1)
+    };
+    let refused = |a: &common::Answer, field: &str, words: &str| {
+        assert_eq!(a.status, 400, "{field}: {}", a.body);
+        let j = a.json();
+        assert_eq!(j["error"]["kind"], "invalid", "{}", a.body);
+        let f = &j["error"]["fields"][0];
+        assert_eq!(f["field"], field, "{}", a.body);
+        let m = f["message"].as_str().unwrap();
+        assert!(m.contains(words), "{field}: '{m}' lacks '{words}'");
+        for parser in ["line 1", "column", "f64", "usize", "invalid type"] {
+            assert!(!a.body.contains(parser), "{field}: parser text: {}", a.body);
+        }
+    };
+    for (pointer, literal, field, words) in [
+        ("/plant/delay", "null", "plant.delay", "a number"),
+        (
+            "/plant/delay",
+            "\"abc\"",
+            "plant.delay",
+            "not string \"abc\"",
+        ),
+        ("/plant/delay", "1e400", "plant.delay", "out of range"),
+        ("/cdm/ac_deg", "1.5", "cdm.ac_deg", "a whole number"),
+        ("/cdm/ac_deg", "-1", "cdm.ac_deg", "not -1"),
+        ("/cdm/bc_deg", "null", "cdm.bc_deg", "a whole number"),
+        ("/spec/pm_deg", "1e400", "spec.pm_deg", "out of range"),
+        (
+            "/spec/overshoot_pct",
+            "\"5%\"",
+            "spec.overshoot_pct",
+            "a number",
+        ),
+        ("/cdm/gamma/1", "null", "cdm.gamma", "entry 2"),
+        ("/cdm/tau_range/0", "\"1,5\"", "cdm.tau_range", "entry 1"),
+        ("/settling_band", "1e999", "settling_band", "out of range"),
+    ] {
+        for route in ["/api/evaluate", "/api/optimize", "/api/designs"] {
+            let a = post(route, &body(pointer, literal, None));
+            refused(&a, field, words);
+        }
+    }
+    // the value of a design-screen change
+    let mut b = json!({"doc": doc, "set": {"key": "cdm.tau", "value": 987654.25}}).to_string();
+    for (literal, words) in [
+        ("null", "a number"),
+        ("\"\"", "a number"),
+        ("1e400", "out of range"),
+    ] {
+        let a = post("/api/evaluate", &b.replacen("987654.25", literal, 1));
+        refused(&a, "set.value", words);
+        b = json!({"doc": doc, "set": {"key": "cdm.tau", "value": 987654.25}}).to_string();
+    }
+    // nothing was saved from a refused body
+    assert_eq!(c.get("/api/designs").json()["designs"], json!([]));
+    // the runtime export's sample time: a field of its own, read strictly, positive
+    let saved = c.send("POST", "/api/designs", &json!({"doc": doc}));
+    assert_eq!(saved.status, 200, "{}", saved.body);
+    let id = saved.json()["id"].as_i64().unwrap();
+    for (ts, words) in [
+        ("0,01", "use a decimal point: 0.01"),
+        ("abc", "not a number"),
+        ("", "enter a number"),
+        ("1e400", "out of range"),
+        ("0", "positive"),
+        ("-0.01", "positive"),
+        ("inf", "not a number"),
+        ("NaN", "not a number"),
+    ] {
+        let a = c.get(&format!(
+            "/api/designs/{id}/export?format=runtime&ts={}",
+            ts.replace(',', "%2C")
+        ));
+        refused(&a, "ts", words);
+    }
+    let a = post(
+        "/api/export",
+        &json!({"doc": doc, "format": "runtime", "ts": 987654.25})
+            .to_string()
+            .replacen("987654.25", "\"0.01\"", 1),
+    );
+    refused(&a, "ts", "a number");
+    let a = c.get(&format!("/api/designs/{id}/export?format=runtime&dt=0.01"));
+    assert_eq!(a.status, 400);
+    assert!(a.body.contains("'dt'"), "{}", a.body);
+    // a valid sample time reaches the computation: seed 003's controller is improper, said so (422)
+    let a = c.get(&format!("/api/designs/{id}/export?format=runtime&ts=0.005"));
+    assert_eq!(a.status, 422, "{}", a.body);
+    assert!(a.body.contains("improper"), "{}", a.body);
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 18 item 1: the verdict and the roots are those of `P(s) = Ac Ap + Bc Bp`: seed 003's `Ac = 1`,
+/// `Bc = -0.5 s + 0.3` gives `P = 0.25 s^3 + 1.25 s^2 + 0.5 s + 0.3` (Hurwitz: `1.25 * 0.5 > 0.25 * 0.3`),
+/// three roots, none at `Bc`'s zero `+0.6`; the designed `Bc = 2.125 s + 3.125` three roots, none at
+/// `-k0/k1`.
+#[test]
+fn cdm_verdict_and_roots_are_the_characteristic_polynomials() {
+    let (running, c, dir) = studio(Duration::from_secs(30));
+    let doc = c.get("/api/default").json();
+    let ev = c.send("POST", "/api/optimize", &json!({"doc": doc})).json();
+    let ch = &ev["characteristic"];
+    assert_eq!(ch["label"], "P(s) = Ac·Ap + Bc·Bp");
+    assert_eq!(ch["roots"].as_array().unwrap().len(), 3, "{ch}");
+    assert_eq!(ch["complete"], true);
+    assert!(ch["roots"].as_array().unwrap().iter().all(|r| {
+        let re = r[0].as_f64().unwrap();
+        re < 0.0 && (re + 3.125 / 2.125).abs() > 1e-3
+    }));
+    let mut d = ev["doc"].clone();
+    d["cdm"]["ac"] = json!([1.0]);
+    d["cdm"]["bc"] = json!([-0.5, 0.3]);
+    let ev = c.send("POST", "/api/evaluate", &json!({"doc": d}));
+    assert_eq!(ev.status, 200, "{}", ev.body);
+    let ev = ev.json();
+    assert_eq!(ev["metrics"]["stable"], true, "{}", ev["metrics"]);
+    let ch = &ev["characteristic"];
+    assert_eq!(
+        ch["polynomial"], "0.25*s^3 + 1.25*s^2 + 0.5*s + 0.3",
+        "{ch}"
+    );
+    let roots = ch["roots"].as_array().unwrap();
+    assert_eq!(roots.len(), 3, "{ch}");
+    let sum: f64 = roots.iter().map(|r| r[0].as_f64().unwrap()).sum();
+    assert!(
+        (sum + 5.0).abs() < 1e-9,
+        "Vieta: the roots sum to -a2/a3 = -5: {ch}"
+    );
+    assert!(roots.iter().all(|r| r[0].as_f64().unwrap() < 0.0), "{ch}");
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
