@@ -151,6 +151,248 @@ try {
   if (!/(^|[^\d.])45(\.0+)?phase margin/.test(ll)) fail("lead-lag: the phase margin 45 deg is not shown: " + ll);
   if ((await page.$$('tr[data-key="params.pm_deg"]')).length !== 1) fail("lead-lag: pm_deg is not a design-screen parameter");
 
+  // ---------------------------------------------------------------------------------------------------
+  // Issue 18: each case on a page of its own (a fresh load of the studio, the same database).
+  const ready = async (p) => {
+    p.on("pageerror", (e) => errors.push("page error: " + e.message));
+    p.on("console", (m) => {
+      if (m.type() === "error" && !/status of 4\d\d/.test(m.text())) errors.push("console: " + m.text());
+    });
+    p.setDefaultTimeout(15000);
+    await p.goto(url);
+    await p.waitForFunction(() => document.getElementById("status").textContent === "ready");
+  };
+  const fresh = async () => {
+    const p = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    await ready(p);
+    return p;
+  };
+  // the computations a page asks for
+  const computations = (p) => {
+    const seen = { n: 0 };
+    p.on("request", (r) => { if (/\/api\/(evaluate|optimize)/.test(r.url())) seen.n++; });
+    return seen;
+  };
+  const current = (p) => p.waitForFunction(() => document.getElementById("d-figs").dataset.state === "current");
+  const cell = (p, key) => p.textContent('tr[data-key="' + key + '"] td.v');
+  const typeValue = async (p, key, v) => {
+    await p.click('tr[data-key="' + key + '"]');
+    await p.fill("#ed-value", v);
+    await p.press("#ed-value", "Enter");
+  };
+  const roots = (p) => p.$$eval('#d-roots tr[data-root="char"]', (rs) => rs.map((r) => [Number(r.children[1].textContent), Number(r.children[2].textContent)]));
+
+  // 7. Item 1: the verdict and the roots are those of P(s) = Ac·Ap + Bc·Bp (not of a transfer function
+  // holding Bc's zeros): seed 003's design has 3 roots, none at -k0/k1; Ac = 1, Bc = -0.5 s + 0.3 gives
+  // P = 0.25 s^3 + 1.25 s^2 + 0.5 s + 0.3, Hurwitz (1.25 * 0.5 > 0.25 * 0.3): stable, 3 roots, none at +0.6.
+  {
+    const p = await fresh();
+    await p.click("#btn-start");
+    await p.waitForSelector("#screen-design.on");
+    if ((await p.textContent("#d-verdict")) !== "stable") fail("seed 003: not shown stable");
+    if (!(await p.textContent("#d-char-label")).includes("P(s) = Ac·Ap + Bc·Bp")) fail("the roots are not labelled as P(s)'s");
+    let r = await roots(p);
+    if (r.length !== 3) fail("seed 003: " + r.length + " roots shown: " + JSON.stringify(r));
+    if (r.some(([re]) => Math.abs(re + 3.125 / 2.125) < 1e-3)) fail("seed 003: Bc's zero -k0/k1 shown as a root: " + JSON.stringify(r));
+    await typeValue(p, "cdm.bc.0", "-0.5");
+    await p.waitForFunction(() => document.querySelector('tr[data-key="cdm.bc.0"] td.v').textContent === "-0.5");
+    await typeValue(p, "cdm.bc.1", "0.3");
+    await p.waitForFunction(() => document.querySelector('tr[data-key="cdm.bc.1"] td.v').textContent === "0.3");
+    await current(p);
+    const ctl = await p.textContent("#d-controller");
+    if (!ctl.includes("Bc = -0.5*s + 0.3")) fail("controller: " + ctl);
+    if ((await p.textContent("#d-verdict")) !== "stable") fail("Ac = 1, Bc = -0.5 s + 0.3 is shown unstable though P(s) is Hurwitz");
+    const poly = await p.textContent("#d-char-poly");
+    if (poly !== "0.25*s^3 + 1.25*s^2 + 0.5*s + 0.3") fail("P(s) shown as " + poly);
+    r = await roots(p);
+    if (r.length !== 3 || r.some(([re]) => re >= 0) || r.some(([re]) => Math.abs(re - 0.6) < 1e-3)) fail("roots of P(s): " + JSON.stringify(r));
+    console.log("verdict: P(s) = " + poly + ", roots " + JSON.stringify(r));
+    await p.close();
+  }
+
+  // 8. Item 3: no silent coercion. Each bad value is refused beside its field (aria-invalid, the message
+  // element the field is described by) and nothing is computed from it.
+  {
+    const p = await fresh();
+    const seen = computations(p);
+    const refused = async (id, value, words, button) => {
+      const el = "#" + id;
+      const before = seen.n;
+      await p.fill(el, value);
+      await p.click(button || "#btn-start");
+      const field = await p.getAttribute(el, "data-field");
+      const slot = p.locator('[data-err="' + field + '"]');
+      await p.waitForFunction((f) => document.querySelector('[data-err="' + f + '"]').textContent.length > 0, field);
+      const msg = await slot.textContent();
+      if (!words.test(msg)) fail(id + " = '" + value + "': the message beside it is '" + msg + "'");
+      if ((await p.getAttribute(el, "aria-invalid")) !== "true") fail(id + " = '" + value + "': not marked aria-invalid");
+      const described = await p.getAttribute(el, "aria-describedby");
+      if (!described || described !== (await slot.getAttribute("id"))) fail(id + ": not described by its message (" + described + ")");
+      await p.waitForTimeout(150);
+      if (seen.n !== before) fail(id + " = '" + value + "': a computation was requested from it");
+      return msg;
+    };
+    const screen = async (want) => { if (!(await p.isVisible("#screen-" + want))) fail("left the " + want + " screen"); };
+    // the dead time: blank, letters, 1e400, a decimal comma (once read as 01 = 1 s)
+    for (const [v, w] of [["", /enter a number/], ["abc", /not a number/], ["1e400", /out of range/], ["0,1", /use a decimal point: 0\.1/]]) await refused("f-delay", v, w);
+    await p.fill("#f-delay", "0");
+    // a degree of 1.5 (once read as 1), a specification of 1e400 (once "no bound"), a comma in a list
+    await refused("f-ac-deg", "1.5", /whole number/);
+    await p.fill("#f-ac-deg", "0");
+    await refused("f-sp-pm", "1e400", /out of range/);
+    await refused("f-sp-pm", "50,5", /use a decimal point: 50\.5/);
+    await p.fill("#f-sp-pm", "");
+    await refused("f-gamma", "2,5, 2", /comma between digits/);
+    await p.fill("#f-gamma", "2.5, 2");
+    await screen("params");
+    if (seen.n !== 0) fail("computations were requested from bad values: " + seen.n);
+    await p.fill("#f-delay", "0,1");
+    await refused("f-delay", "0,1", /use a decimal point/);
+    await p.screenshot({ path: outDir + "/studio-refused.png" });
+    await p.fill("#f-delay", "0");
+    // corrected, the design is computed
+    await p.click("#btn-start");
+    await p.waitForSelector("#screen-design.on");
+    // the design screen's value box: letters and blank once set the parameter to 0
+    await p.click('tr[data-key="cdm.bc.1"]');
+    const k0 = await cell(p, "cdm.bc.1");
+    const n0 = seen.n;
+    for (const [v, w] of [["abc", /not a number/], ["", /enter a number/], ["3,5", /use a decimal point: 3\.5/], ["1e400", /out of range/]]) {
+      await p.fill("#ed-value", v);
+      await p.press("#ed-value", "Enter");
+      await p.waitForFunction(() => document.querySelector('[data-err="set.value"]').textContent.length > 0);
+      const msg = await p.textContent('[data-err="set.value"]');
+      if (!w.test(msg)) fail("value box '" + v + "': " + msg);
+      if ((await p.getAttribute("#ed-value", "aria-invalid")) !== "true") fail("value box '" + v + "': not aria-invalid");
+      await p.waitForTimeout(150);
+      if (seen.n !== n0 || (await cell(p, "cdm.bc.1")) !== k0) fail("value box '" + v + "': the design was changed");
+    }
+    // ArrowUp steps by the step size (10 %), not by 1
+    await p.click("#ed-bar span:nth-child(4)");
+    await p.fill("#ed-value", k0);
+    await p.focus("#ed-value");
+    if ((await p.textContent('[data-err="set.value"]')) !== "") fail("the value box's error stays after it is corrected");
+    await p.keyboard.press("ArrowUp");
+    await current(p);
+    await p.waitForFunction((k) => document.querySelector('tr[data-key="cdm.bc.1"] td.v').textContent !== k, k0);
+    const up = Number(await cell(p, "cdm.bc.1"));
+    if (Math.abs(up - 1.1 * Number(k0)) > 1e-4) fail("ArrowUp: " + k0 + " -> " + up + " (10 % expected)");
+    await p.close();
+  }
+
+  // 9. Item 4: ten fast presses on a slow redraw (each answer delayed 400 ms) give ten steps; the requests
+  // are coalesced and the screen says "stale" until the latest value is drawn.
+  let p9;
+  {
+    const p = await fresh();
+    p9 = p;
+    await p.fill("#f-name", "coalesced presses");
+    await p.click("#btn-start");
+    await p.waitForSelector("#screen-design.on");
+    const seen = computations(p);
+    await p.route("**/api/evaluate", async (route) => { await new Promise((r) => setTimeout(r, 400)); await route.continue(); });
+    await p.click('tr[data-key="cdm.bc.1"]');
+    await p.click("#ed-bar span:nth-child(4)");
+    const k0 = Number(await p.inputValue("#ed-value"));
+    for (let i = 0; i < 10; i++) await p.click("#ed-plus", { delay: 0 });
+    if ((await p.getAttribute("#d-figs", "data-state")) !== "stale") fail("no stale state while computing");
+    if (!/stale/.test(await p.textContent("#status"))) fail("the status does not say stale");
+    await current(p);
+    const want = k0 * Math.pow(1.1, 10);
+    const got = Number(await cell(p, "cdm.bc.1")), box = Number(await p.inputValue("#ed-value"));
+    if (Math.abs(got - want) > 1e-4 * want || Math.abs(box - want) > 1e-6 * want) fail(`ten presses of +10 %: ${k0} -> ${got} (box ${box}), want ${want}`);
+    const ctl = await p.textContent("#d-controller");
+    if (!(ctl.match(/-?\d+(\.\d+)?(e-?\d+)?/g) || []).map(Number).some((x) => Math.abs(x - want) < 1e-6 * want)) fail("the drawn controller is not the latest value " + want + ": " + ctl);
+    if (seen.n >= 10) fail("ten presses sent " + seen.n + " requests (not coalesced)");
+    console.log(`coalescing: 10 presses, ${seen.n} requests, ${k0} -> ${got}`);
+    await p.unroute("**/api/evaluate");
+  }
+
+  // 10. Item 5: a reload with unsaved changes is warned about (and can be cancelled); saved, it is not.
+  {
+    const p = p9;
+    const k = await cell(p, "cdm.bc.1");
+    const dialog = p.waitForEvent("dialog");
+    await p.evaluate(() => setTimeout(() => location.reload(), 0));
+    const d = await dialog;
+    if (d.type() !== "beforeunload") fail("a " + d.type() + " dialog instead of the unload warning");
+    await d.dismiss();
+    await p.waitForTimeout(300);
+    if (!(await p.isVisible("#screen-design.on")) || (await cell(p, "cdm.bc.1")) !== k) fail("the work was lost after the warning was cancelled");
+    await p.click("#btn-save");
+    await p.waitForFunction(() => /saved as #\d+/.test(document.getElementById("status").textContent));
+    let warned = false;
+    const onDialog = (x) => { warned = true; x.accept(); };
+    p.on("dialog", onDialog);
+    await p.reload();
+    await p.waitForFunction(() => document.getElementById("status").textContent === "ready");
+    p.off("dialog", onDialog);
+    if (warned) fail("a saved design warned on reload");
+  }
+
+  // 11. Item 5: renaming the open design, then Save, updates the same record (no duplicate).
+  {
+    const p = p9;
+    await p.click("#tab-results");
+    await p.waitForFunction(() => document.querySelectorAll("#r-table tr[data-id]").length >= 1);
+    const count = async () => (await p.$$("#r-table tr[data-id]")).length;
+    const n = await count();
+    const row = p.locator("#r-table tr[data-id]", { hasText: "coalesced presses" });
+    const id = await row.getAttribute("data-id");
+    await row.locator('button[data-a="open"]').click();
+    await p.waitForSelector("#screen-design.on");
+    await p.click("#tab-results");
+    await p.waitForFunction(() => document.querySelectorAll("#r-table tr[data-id]").length >= 1);
+    p.once("dialog", (x) => x.accept("renamed motor"));
+    await p.locator('#r-table tr[data-id="' + id + '"] button[data-a="rename"]').click();
+    await p.waitForFunction((i) => (document.querySelector('#r-table tr[data-id="' + i + '"] b') || {}).textContent === "renamed motor", id);
+    await p.click("#tab-design");
+    if ((await p.textContent("#d-name")) !== "renamed motor") fail("the open design's name is not the new one");
+    await typeValue(p, "cdm.bc.1", "3.5");
+    await p.waitForFunction(() => document.querySelector('tr[data-key="cdm.bc.1"] td.v').textContent === "3.5");
+    await p.click("#btn-save");
+    await p.waitForFunction(() => /saved as #\d+/.test(document.getElementById("status").textContent));
+    const st = await p.textContent("#status");
+    if (!st.includes("#" + id + " ")) fail("rename then Save wrote another record: " + st + " (open #" + id + ")");
+    await p.click("#tab-results");
+    await p.waitForFunction((i) => !!document.querySelector('#r-table tr[data-id="' + i + '"]'), id);
+    if ((await count()) !== n) fail("rename then Save made a duplicate: " + n + " -> " + (await count()));
+    const names = await p.$$eval("#r-table tr[data-id] b", (bs) => bs.map((b) => b.textContent));
+    if (names.filter((x) => x === "renamed motor").length !== 1 || names.includes("coalesced presses")) fail("list after rename and save: " + names.join(" | "));
+  }
+
+  // 12. Item 5: the runtime export of an improper controller shows the server's reason; the sample time
+  // is a field, read strictly; a valid export downloads.
+  {
+    const p = p9;
+    const id = await p.locator("#r-table tr[data-id]", { hasText: "renamed motor" }).getAttribute("data-id");
+    const exports = { n: 0 };
+    p.on("request", (r) => { if (/\/export\?/.test(r.url())) exports.n++; });
+    const btn = (f) => p.locator('#r-table tr[data-id="' + id + '"] button[data-a="export"][data-format="' + f + '"]');
+    await p.fill("#r-ts", "0,01");
+    await btn("runtime").click();
+    await p.waitForFunction(() => document.querySelector('[data-err="ts"]').textContent.length > 0);
+    if (!/use a decimal point: 0\.01/.test(await p.textContent('[data-err="ts"]'))) fail("Ts 0,01: " + (await p.textContent('[data-err="ts"]')));
+    if ((await p.getAttribute("#r-ts", "aria-invalid")) !== "true") fail("Ts: not aria-invalid");
+    await p.fill("#r-ts", "0");
+    await btn("runtime").click();
+    await p.waitForFunction(() => /positive/.test(document.querySelector('[data-err="ts"]').textContent));
+    if (exports.n !== 0) fail("an export was requested with a bad sample time");
+    await p.fill("#r-ts", "0.005");
+    await btn("runtime").click();
+    await p.waitForFunction(() => document.getElementById("r-export-msg").textContent.length > 0);
+    const why = await p.textContent("#r-export-msg");
+    if (!/improper/.test(why)) fail("the runtime export's refusal is not shown with its reason: " + why);
+    if (!(await p.isVisible("#r-export-msg"))) fail("the export message is hidden");
+    console.log("runtime export refused: " + why);
+    const dl = p.waitForEvent("download");
+    await btn("toml").click();
+    const file = await dl;
+    if (!/\.toml$/.test(file.suggestedFilename())) fail("TOML download: " + file.suggestedFilename());
+    if (exports.n !== 2) fail("exports requested: " + exports.n);
+    await p.close();
+  }
+
   // 6. The API refuses a request without the token (the browser cannot forge Host; the Rust tests do).
   const status = await page.evaluate(async () => (await fetch("/api/designs")).status);
   if (status !== 401) fail("a request without the token answered " + status);
