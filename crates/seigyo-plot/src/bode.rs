@@ -25,7 +25,39 @@ pub struct BodeMarks {
     pub phase_crossovers: Vec<(f64, f64, String)>,
 }
 
-/// Bode plot: magnitude (dB) over phase (deg), frequency in rad/s or Hz (labelled so), margins marked.
+/// The phase panel's range when the phase runs far past the region of interest (a dead time's phase
+/// falls without bound, `-w L`): from 90 deg below the lowest of -180 deg and the marked crossovers' phases,
+/// in steps of 90 deg, to the highest phase; `None` (the data's range) when the phase stays above that.
+/// The curve is clipped there, every crossover stays in view.
+pub fn phase_range(series: &[BodeSeries], marks: &BodeMarks) -> Option<(f64, f64)> {
+    let finite = || {
+        series
+            .iter()
+            .flat_map(|s| s.phase_deg.iter().copied())
+            .filter(|v| v.is_finite())
+    };
+    let lo_data = finite().fold(f64::INFINITY, f64::min);
+    let hi_data = finite().fold(f64::NEG_INFINITY, f64::max);
+    if !(lo_data.is_finite() && hi_data.is_finite()) {
+        return None;
+    }
+    let lowest_mark = marks
+        .gain_crossovers
+        .iter()
+        .map(|m| m.1)
+        .filter(|v| v.is_finite())
+        .fold(-180.0f64, f64::min);
+    let lo = ((lowest_mark - 90.0) / 90.0).floor() * 90.0;
+    if lo_data >= lo {
+        return None;
+    }
+    let hi = hi_data.max(lowest_mark);
+    let pad = 0.05 * (hi - lo).max(1.0);
+    Some((lo, hi + pad))
+}
+
+/// Bode plot: magnitude (dB) over phase (deg), frequency in rad/s or Hz (labelled so), margins marked;
+/// the phase of a dead time is shown down to its region of interest ([`phase_range`]).
 pub fn bode_figure(title: &str, series: &[BodeSeries], hz: bool, marks: &BodeMarks) -> Figure {
     let unit = if hz {
         "frequency (Hz)"
@@ -53,8 +85,10 @@ pub fn bode_figure(title: &str, series: &[BodeSeries], hz: bool, marks: &BodeMar
             .collect(),
         ..Panel::default()
     };
+    let phase_y = phase_range(series, marks);
     let phase = Panel {
         x_label: unit.into(),
+        y_range: phase_y,
         y_label: "phase (deg)".into(),
         log_x: true,
         lines: series

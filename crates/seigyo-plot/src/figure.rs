@@ -1,7 +1,19 @@
 //! The data model of a plot: a [`Figure`] is panels of [`Line`]s, [`Marker`]s and reference lines.
+//! Serialised (JSON), it is what a browser front end draws itself (the studio): pairs are arrays, a
+//! non-finite value is `null` (a gap), the grey of [`Line::dashed`]`(usize::MAX)` is the colour `-1`.
+
+use serde::Serialize;
+
+fn colour<S: serde::Serializer>(c: &Option<usize>, s: S) -> Result<S::Ok, S::Error> {
+    match c {
+        Some(usize::MAX) => s.serialize_i64(-1),
+        Some(k) => s.serialize_u64(*k as u64),
+        None => s.serialize_none(),
+    }
+}
 
 /// A line (or, with `points`, a scatter) in a panel.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize)]
 pub struct Line {
     /// Legend text (empty: not in the legend).
     pub label: String,
@@ -14,6 +26,7 @@ pub struct Line {
     /// Dashed (a mirror image, a reference curve).
     pub dashed: bool,
     /// The colour of the line `k` of the palette (default: its own index); `usize::MAX` for grey.
+    #[serde(serialize_with = "colour")]
     pub color: Option<usize>,
 }
 
@@ -45,7 +58,8 @@ impl Line {
 }
 
 /// Marker shapes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Glyph {
     /// A cross (poles).
     Cross,
@@ -56,7 +70,7 @@ pub enum Glyph {
 }
 
 /// A labelled point (a crossover, a peak).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize)]
 pub struct Marker {
     /// Text beside the point.
     pub label: String,
@@ -67,7 +81,7 @@ pub struct Marker {
 }
 
 /// One panel.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize)]
 pub struct Panel {
     /// Title above the panel (empty: none).
     pub title: String,
@@ -102,7 +116,8 @@ pub struct Panel {
 }
 
 /// Legend placement.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum LegendAt {
     /// Upper right (default).
     #[default]
@@ -113,10 +128,13 @@ pub enum LegendAt {
     LowerRight,
     /// Lower left.
     LowerLeft,
+    /// The corner whose legend box covers the fewest drawn points (a root map, whose points may lie
+    /// anywhere).
+    Best,
 }
 
 /// A figure: panels stacked vertically.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize)]
 pub struct Figure {
     /// Title.
     pub title: String,

@@ -19,15 +19,15 @@ mod step;
 mod style;
 mod sweep;
 
-pub use bode::{BodeMarks, BodeSeries, bode_figure};
+pub use bode::{BodeMarks, BodeSeries, bode_figure, phase_range};
 pub use cdm::coefficient_diagram_figure;
 pub use figure::{Figure, Glyph, LegendAt, Line, Marker, Panel};
 pub use nyquist::nyquist_figure;
-pub use pzmap::pzmap_figure;
+pub use pzmap::{fit_root_map, pzmap_figure, root_map_ranges};
 pub use render::{render_png, render_svg};
 pub use step::{stairs, step_figure};
 #[cfg(test)]
-use style::{sci, tick};
+use style::{log_ticks, sci, tick};
 pub use sweep::{limits_figure, sweep_figure};
 
 /// Plotting errors.

@@ -37,6 +37,15 @@ fn check(fig: &Figure) -> Result<()> {
     Ok(())
 }
 
+/// Font sizes (plotters' units: an SVG shows them at 1/1.24, so 14 is 11.3 px, 15 is 12.1 px): every
+/// text of a figure drawn at its own size is at least 11 px.
+const TITLE: u32 = 21;
+const CAPTION: u32 = 17;
+const AXIS: u32 = 16;
+const TICK: u32 = 15;
+const LEGEND: u32 = 15;
+const NOTE: u32 = 14;
+
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -45,7 +54,7 @@ where
     let root = if fig.title.is_empty() {
         root
     } else {
-        root.titled(&fig.title, ("sans-serif", 20))
+        root.titled(&fig.title, ("sans-serif", TITLE))
             .map_err(backend_err)?
     };
     let n = fig.panels.len();
@@ -55,6 +64,44 @@ where
     }
     root.present().map_err(backend_err)?;
     Ok(())
+}
+
+/// A text's box in pixels: `(x0, y0, x1, y1)`.
+type Rect = (i32, i32, i32, i32);
+
+fn overlaps(a: Rect, b: Rect) -> bool {
+    a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3
+}
+
+fn inside(a: Rect, area: Rect) -> bool {
+    a.0 >= area.0 && a.1 >= area.1 && a.2 <= area.2 && a.3 <= area.3
+}
+
+/// The place for a label of size `(w, h)` beside the point `(px, py)`: the first of the candidate offsets
+/// (right above, right below, left above, left below, then further out) whose box is inside the plot and
+/// clear of the boxes already placed; else the first inside the plot.
+fn place_label(px: i32, py: i32, (w, h): (i32, i32), area: Rect, placed: &[Rect]) -> (i32, i32) {
+    let right = 7;
+    let left = -7 - w;
+    let offsets = [
+        (right, -h - 5),
+        (right, 5),
+        (left, -h - 5),
+        (left, 5),
+        (right, -2 * h - 8),
+        (right, h + 8),
+        (left, -2 * h - 8),
+        (left, h + 8),
+        (-w / 2, -2 * h - 10),
+        (-w / 2, h + 12),
+    ];
+    let rect = |(dx, dy): (i32, i32)| (px + dx, py + dy, px + dx + w, py + dy + h);
+    offsets
+        .iter()
+        .find(|o| inside(rect(**o), area) && !placed.iter().any(|p| overlaps(rect(**o), *p)))
+        .or_else(|| offsets.iter().find(|o| inside(rect(**o), area)))
+        .copied()
+        .unwrap_or((right, -h - 5))
 }
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<()>
@@ -119,11 +166,27 @@ where
         v.clamp(lo, hi)
     }
     let xr_data = if p.reverse_x { (-xr.1, -xr.0) } else { xr };
+    // the log axes' labelled values (plotters labels only from the first decade inside the range: an axis
+    // from 0.3 to 3 would show 1, 2, 3 and nothing below 1)
+    let (aw, ah) = area.dim_in_pixel();
+    let x_ticks = crate::style::log_ticks(xr.0, xr.1, (aw as f64 - 100.0) / 70.0);
+    let y_ticks = crate::style::log_ticks(yr.0, yr.1, (ah as f64 - 90.0) / 30.0);
+    let x_grid = crate::style::log_grid(xr.0, xr.1);
+    let y_grid = crate::style::log_grid(yr.0, yr.1);
     let mut cb = ChartBuilder::on(area);
-    cb.margin(12).x_label_area_size(42).y_label_area_size(64);
+    cb.margin(12).x_label_area_size(48).y_label_area_size(74);
     if !p.title.is_empty() {
-        cb.caption(&p.title, ("sans-serif", 16));
+        cb.caption(&p.title, ("sans-serif", CAPTION));
     }
+    let note_font = ("sans-serif", NOTE).into_font();
+    let size_of = |t: &str| -> (i32, i32) {
+        area.estimate_text_size(t, &TextStyle::from(note_font.clone()))
+            .map(|(w, h)| (w as i32, h as i32))
+            .unwrap_or((
+                (0.62 * NOTE as f64 * t.chars().count() as f64) as i32,
+                NOTE as i32,
+            ))
+    };
     macro_rules! body {
         ($chart:expr) => {{
             let mut chart = $chart;
@@ -136,22 +199,27 @@ where
                         String::new()
                     }
                 } else {
-                    tick(v, xr)
+                    tick(v, xr, p.log_x)
                 }
             };
-            let yfmt = |v: &f64| tick(*v, yr);
+            let yfmt = |v: &f64| tick(*v, yr, p.log_y);
             chart
                 .configure_mesh()
                 .x_label_formatter(&xfmt)
                 .y_label_formatter(&yfmt)
                 .x_desc(p.x_label.as_str())
                 .y_desc(p.y_label.as_str())
-                .label_style(("sans-serif", 13))
-                .axis_desc_style(("sans-serif", 14))
+                .label_style(("sans-serif", TICK))
+                .axis_desc_style(("sans-serif", AXIS))
                 .light_line_style(RGBColor(235, 235, 235))
                 .draw()
                 .map_err(backend_err)?;
+            let (pxr, pyr) = chart.plotting_area().get_pixel_range();
+            let plot_rect: Rect = (pxr.start, pyr.start, pxr.end, pyr.end);
+            let mut placed: Vec<Rect> = Vec::new();
             let grey = RGBColor(120, 120, 120);
+            // the band of a step (+2 %, -2 %) is two lines a few pixels apart: a label that would sit on
+            // another is left out
             for (y, label) in &p.hlines {
                 chart
                     .draw_series(DashedLineSeries::new(
@@ -162,12 +230,18 @@ where
                     ))
                     .map_err(backend_err)?;
                 if !label.is_empty() {
+                    let (px, py) = chart.backend_coord(&(xr.0, *y));
+                    let (w, h) = size_of(label);
+                    let r = (px + 3, py + 2, px + 3 + w, py + 2 + h);
+                    if placed.iter().any(|q| overlaps(r, *q)) || !inside(r, plot_rect) {
+                        continue;
+                    }
+                    placed.push(r);
                     chart
-                        .draw_series(std::iter::once(Text::new(
-                            label.clone(),
-                            (xr.0, *y),
-                            ("sans-serif", 12).into_font().color(&grey),
-                        )))
+                        .draw_series(std::iter::once(
+                            EmptyElement::at((xr.0, *y))
+                                + Text::new(label.clone(), (3, 2), note_font.clone().color(&grey)),
+                        ))
                         .map_err(backend_err)?;
                 }
             }
@@ -183,19 +257,34 @@ where
                     .map_err(backend_err)?;
                 if !label.is_empty() {
                     // staggered so that neighbouring lines' labels do not overlap
+                    let (px, py) = chart.backend_coord(&(*x, yr.1));
+                    let (w, h) = size_of(label);
+                    let mut row = k as i32 % 3;
+                    let rect = |row: i32| {
+                        let dy = 2 + (h + 2) * row;
+                        // near the right edge, the label goes left of its line
+                        let dx = if px + 4 + w > plot_rect.2 { -4 - w } else { 4 };
+                        (dx, dy, (px + dx, py + dy, px + dx + w, py + dy + h))
+                    };
+                    for r in 0..6 {
+                        if !placed.iter().any(|q| overlaps(rect(r).2, *q)) {
+                            row = r;
+                            break;
+                        }
+                    }
+                    let (dx, dy, r) = rect(row);
+                    placed.push(r);
                     chart
                         .draw_series(std::iter::once(
                             EmptyElement::at((*x, yr.1))
-                                + Text::new(
-                                    label.clone(),
-                                    (4, 2 + 14 * (k as i32 % 3)),
-                                    ("sans-serif", 12).into_font().color(&grey),
-                                ),
+                                + Text::new(label.clone(), (dx, dy), note_font.clone().color(&grey)),
                         ))
                         .map_err(backend_err)?;
                 }
             }
             let mut legend = false;
+            let mut drawn: Vec<(i32, i32)> = Vec::new();
+            let mut labels: Vec<String> = Vec::new();
             for (k, l) in p.lines.iter().enumerate() {
                 let color = match l.color {
                     Some(usize::MAX) => RGBColor(150, 150, 150),
@@ -217,6 +306,7 @@ where
                                     (if p.reverse_x { -xc } else { xc }, clamp(*y, yr, p.log_y))
                                 })
                                 .collect();
+                        drawn.extend(pts.iter().map(|pt| chart.backend_coord(pt)));
                         match g {
                             Glyph::Cross => chart
                                 .draw_series(
@@ -262,6 +352,7 @@ where
                         }
                         let mut a = None;
                         for r in runs.into_iter().filter(|r| !r.is_empty()) {
+                            drawn.extend(r.iter().map(|pt| chart.backend_coord(pt)));
                             a = Some(if l.dashed {
                                 chart
                                     .draw_series(DashedLineSeries::new(
@@ -285,10 +376,52 @@ where
                 };
                 if !l.label.is_empty() {
                     legend = true;
+                    labels.push(l.label.clone());
                     ann.label(l.label.clone()).legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
                     });
                 }
+            }
+            // the legend's corner (`Best`: the one covering the fewest drawn points) and its box, kept
+            // clear of the markers' labels
+            let legend_font = ("sans-serif", LEGEND).into_font();
+            let (lw, lh) = labels.iter().fold((0i32, 0i32), |(w, h), t| {
+                let (tw, th) = area
+                    .estimate_text_size(t, &TextStyle::from(legend_font.clone()))
+                    .map(|(a, b)| (a as i32, b as i32))
+                    .unwrap_or((9 * t.chars().count() as i32, 15));
+                (w.max(tw + 40), h + th + 8)
+            });
+            let corner_rect = |at: LegendAt| -> Rect {
+                let (l, t, r, b) = plot_rect;
+                let (w, h) = (lw + 10, lh + 10);
+                match at {
+                    LegendAt::UpperLeft => (l, t, l + w, t + h),
+                    LegendAt::LowerRight => (r - w, b - h, r, b),
+                    LegendAt::LowerLeft => (l, b - h, l + w, b),
+                    LegendAt::UpperRight | LegendAt::Best => (r - w, t, r, t + h),
+                }
+            };
+            let at = match p.legend {
+                LegendAt::Best => [
+                    LegendAt::UpperRight,
+                    LegendAt::UpperLeft,
+                    LegendAt::LowerRight,
+                    LegendAt::LowerLeft,
+                ]
+                .into_iter()
+                .min_by_key(|c| {
+                    let r = corner_rect(*c);
+                    drawn
+                        .iter()
+                        .filter(|(x, y)| *x >= r.0 - 6 && *x <= r.2 + 6 && *y >= r.1 - 6 && *y <= r.3 + 6)
+                        .count()
+                })
+                .unwrap_or(LegendAt::UpperRight),
+                other => other,
+            };
+            if legend {
+                placed.push(corner_rect(at));
             }
             for m in &p.markers {
                 if m.x.is_finite() && m.y.is_finite() {
@@ -296,27 +429,16 @@ where
                     let x = if p.reverse_x { -xm } else { xm };
                     let y = clamp(m.y, yr, p.log_y);
                     let label = m.label.clone();
-                    // where the point sits in the panel (0..1), so that its label stays inside
-                    let frac = |v: f64, r: (f64, f64), log: bool| {
-                        let (v, a, b) = if log {
-                            (v.log10(), r.0.log10(), r.1.log10())
-                        } else {
-                            (v, r.0, r.1)
-                        };
-                        if b > a { (v - a) / (b - a) } else { 0.5 }
-                    };
-                    let fx = frac(xm, xr_data, p.log_x);
-                    let fx = if p.reverse_x { 1.0 - fx } else { fx };
-                    let fy = frac(y, yr, p.log_y);
-                    // DejaVu Sans at 12 px: about 6.6 px per character
-                    let width = (6.6 * label.chars().count() as f64) as i32;
-                    let dx = if fx > 0.7 { -6 - width } else { 6 };
-                    let dy = if fy > 0.9 { 6 } else { -16 };
+                    let (px, py) = chart.backend_coord(&(x, y));
+                    placed.push((px - 4, py - 4, px + 4, py + 4));
+                    let (w, h) = size_of(&label);
+                    let (dx, dy) = place_label(px, py, (w, h), plot_rect, &placed);
+                    placed.push((px + dx, py + dy, px + dx + w, py + dy + h));
                     chart
                         .draw_series(std::iter::once(
                             EmptyElement::at((x, y))
                                 + Circle::new((0, 0), 4, BLACK.filled())
-                                + Text::new(label, (dx, dy), ("sans-serif", 12).into_font()),
+                                + Text::new(label, (dx, dy), note_font.clone()),
                         ))
                         .map_err(backend_err)?;
                 }
@@ -326,9 +448,9 @@ where
                     .configure_series_labels()
                     .background_style(WHITE.mix(0.85))
                     .border_style(RGBColor(180, 180, 180))
-                    .label_font(("sans-serif", 13))
-                    .position(match p.legend {
-                        LegendAt::UpperRight => SeriesLabelPosition::UpperRight,
+                    .label_font(legend_font)
+                    .position(match at {
+                        LegendAt::UpperRight | LegendAt::Best => SeriesLabelPosition::UpperRight,
                         LegendAt::UpperLeft => SeriesLabelPosition::UpperLeft,
                         LegendAt::LowerRight => SeriesLabelPosition::LowerRight,
                         LegendAt::LowerLeft => SeriesLabelPosition::LowerLeft,
@@ -338,18 +460,40 @@ where
             }
         }};
     }
+    use plotters::coord::combinators::BindKeyPoints;
     match (p.log_x, p.log_y) {
         (true, true) => body!(
-            cb.build_cartesian_2d((xr.0..xr.1).log_scale(), (yr.0..yr.1).log_scale())
-                .map_err(backend_err)?
+            cb.build_cartesian_2d(
+                (xr.0..xr.1)
+                    .log_scale()
+                    .with_key_points(x_ticks)
+                    .with_light_points(x_grid),
+                (yr.0..yr.1)
+                    .log_scale()
+                    .with_key_points(y_ticks)
+                    .with_light_points(y_grid)
+            )
+            .map_err(backend_err)?
         ),
         (true, false) => body!(
-            cb.build_cartesian_2d((xr.0..xr.1).log_scale(), yr.0..yr.1)
-                .map_err(backend_err)?
+            cb.build_cartesian_2d(
+                (xr.0..xr.1)
+                    .log_scale()
+                    .with_key_points(x_ticks)
+                    .with_light_points(x_grid),
+                yr.0..yr.1
+            )
+            .map_err(backend_err)?
         ),
         (false, true) => body!(
-            cb.build_cartesian_2d(xr.0..xr.1, (yr.0..yr.1).log_scale())
-                .map_err(backend_err)?
+            cb.build_cartesian_2d(
+                xr.0..xr.1,
+                (yr.0..yr.1)
+                    .log_scale()
+                    .with_key_points(y_ticks)
+                    .with_light_points(y_grid)
+            )
+            .map_err(backend_err)?
         ),
         (false, false) => body!(
             cb.build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)

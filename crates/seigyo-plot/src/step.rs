@@ -34,8 +34,20 @@ pub fn step_figure(
 ) -> Figure {
     let mut hlines = Vec::new();
     if let Some((yss, b)) = band {
-        hlines.push((yss * (1.0 + b), format!("+{:.0} %", 100.0 * b)));
-        hlines.push((yss * (1.0 - b), format!("-{:.0} %", 100.0 * b)));
+        // one label for the band: its two lines are a few pixels apart
+        let (hi, lo) = if yss >= 0.0 {
+            (yss * (1.0 + b), yss * (1.0 - b))
+        } else {
+            (yss * (1.0 - b), yss * (1.0 + b))
+        };
+        hlines.push((
+            hi,
+            format!(
+                "±{} % band",
+                crate::style::tick(100.0 * b, (0.0, 100.0), false)
+            ),
+        ));
+        hlines.push((lo, String::new()));
     }
     Figure {
         title: title.into(),
