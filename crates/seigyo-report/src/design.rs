@@ -218,8 +218,10 @@ pub struct PlotSpec {
 pub use seigyo::design::Designed;
 
 pub use crate::figures::{
-    bode_marks, delays_figure, diagram_figure, pade_figure, smith_figure, sweep_figure,
+    bode_marks, delays_figure, diagram_figure, pade_figure, smith_figure, step_markers,
+    sweep_figure,
 };
+pub use crate::page::design_warnings;
 
 /// What every design shares: the step definitions, the specification, the plant's expression.
 pub(crate) struct Ctx<'a> {

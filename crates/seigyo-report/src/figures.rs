@@ -109,8 +109,10 @@ pub(crate) fn figure(
                     .options(step_opts)
                     .run()
                     .ok();
+                // the window that shows each response (not the slowest root's horizon: a nearly
+                // cancelled pole made it 14 s for a loop that settles in 1 s)
                 if let Some(a) = &a {
-                    horizon = horizon.max(a.response.horizon_s);
+                    horizon = horizon.max(a.view_horizon());
                 }
                 analyses.push(a);
             }
@@ -143,21 +145,7 @@ pub(crate) fn figure(
             };
             let mut markers = Vec::new();
             if let [Some(a)] = analyses.as_slice() {
-                let i = &a.info;
-                if let (Some(pk), Some(tp)) = (i.peak, i.peak_time) {
-                    markers.push(seigyo_plot::Marker {
-                        label: format!("peak {pk:.4} at {tp:.3} s"),
-                        x: tp,
-                        y: pk,
-                    });
-                }
-                if let Some(ts) = i.settling_time.filter(|t| *t <= horizon) {
-                    markers.push(seigyo_plot::Marker {
-                        label: format!("settled {ts:.3} s"),
-                        x: ts,
-                        y: a.response.eval(ts),
-                    });
-                }
+                markers = step_markers(a, kind == "disturbance", horizon);
             }
             let default = if kind == "step" {
                 format!("Reference steps on {g}")
@@ -256,6 +244,8 @@ pub(crate) fn figure(
             let mut f =
                 seigyo_plot::pzmap_figure(&title(format!("Closed-loop roots on {g}")), &[], &[]);
             f.panels[0].lines = lines;
+            // every root whole, the imaginary axis in view, the legend off the roots
+            seigyo_plot::fit_root_map(&mut f.panels[0]);
             (f, None)
         }
         "cdm" => {
@@ -496,6 +486,48 @@ pub(crate) fn figure(
         }
     };
     Ok((fig, data))
+}
+
+/// The marked points of one step response within `horizon`: of a reference step its peak and settling
+/// time; of a disturbance step its largest deviation and, for a response that returns to 0 (integral
+/// action), when it has recovered, else the deviation it keeps (the reference step's "peak" and "settled"
+/// do not read as such on a disturbance).
+pub fn step_markers(
+    a: &seigyo::time::StepAnalysis,
+    disturbance: bool,
+    horizon: f64,
+) -> Vec<seigyo_plot::Marker> {
+    let i = &a.info;
+    let mut markers = Vec::new();
+    let returns = i
+        .notes
+        .iter()
+        .any(|n| matches!(n, seigyo::time::StepNote::ReturnsToInitialValue));
+    if let (Some(pk), Some(tp)) = (i.peak, i.peak_time.filter(|t| *t <= horizon)) {
+        markers.push(seigyo_plot::Marker {
+            label: if disturbance {
+                format!("largest deviation {pk:.4} at {tp:.3} s")
+            } else {
+                format!("peak {pk:.4} at {tp:.3} s")
+            },
+            x: tp,
+            y: pk,
+        });
+    }
+    if let Some(ts) = i.settling_time.filter(|t| *t <= horizon) {
+        let y = a.response.eval(ts);
+        markers.push(seigyo_plot::Marker {
+            label: match (disturbance, returns, i.steady_state) {
+                (false, _, _) => format!("settled {ts:.3} s"),
+                (true, true, _) => format!("recovered {ts:.3} s"),
+                (true, false, Some(yss)) => format!("stays at {yss:.4} from {ts:.3} s"),
+                (true, false, None) => format!("settled {ts:.3} s"),
+            },
+            x: ts,
+            y,
+        });
+    }
+    markers
 }
 
 /// The pole-placement sweep figure (seed 000 Fig. 7) of `g` (shared by `seigyo plot sweep`).

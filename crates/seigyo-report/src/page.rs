@@ -51,12 +51,20 @@ pub(crate) fn summary(designs: &[Designed], with_spec: bool) -> Block {
                 .map(|x| format!("{x:.4}"))
                 .unwrap_or_else(|| "-".into())
         };
+        // the margins of an unstable closed loop are no stability margins: marked, the figure kept
+        let margin = |x: Option<f64>| {
+            if a.margins_meaningful() {
+                num(x)
+            } else {
+                format!("— (unstable: {})", num(x))
+            }
+        };
         let mut row = vec![
             d.name.clone(),
             d.controller.clone(),
             if a.closed_loop_stable { "yes" } else { "NO" }.into(),
-            num(a.gain_margin_db),
-            num(a.phase_margin_deg),
+            margin(a.gain_margin_db),
+            margin(a.phase_margin_deg),
             st(|s| s.rise_time),
             st(|s| s.settling_time),
             st(|s| s.overshoot_pct),
@@ -154,6 +162,30 @@ pub(crate) fn predicted(d: &Designed) -> String {
         }
     }
     p
+}
+
+/// A design's own warnings, as sentences: its method's (a CDM target not met, a tuning rule's limits, a
+/// pole-placement controller with a negative derivative filter or poles in the right half-plane).
+pub fn design_warnings(d: &Designed) -> Vec<String> {
+    match &d.design {
+        Extras::Cdm { warnings, .. } => warnings.iter().map(|w| w.to_string()).collect(),
+        Extras::Tune { warnings, .. } => warnings.iter().map(|w| w.to_string()).collect(),
+        Extras::PolePlacement { warnings, .. } => warnings.iter().map(|w| w.to_string()).collect(),
+        _ => vec![],
+    }
+}
+
+/// A design's notes for the report ([`design_warnings`] and, for an unstable loop, why its margins are
+/// marked); `None` when there are none.
+pub(crate) fn design_notes(d: &Designed) -> Option<String> {
+    let mut notes = design_warnings(d);
+    if !d.analysis.margins_meaningful() {
+        notes.push(
+            "the closed loop is unstable: its gain and phase margins are crossing figures of L(jw), not stability margins (marked in the table)"
+                .into(),
+        );
+    }
+    (!notes.is_empty()).then(|| format!("Notes on '{}': {}.", d.name, notes.join("; ")))
 }
 
 /// The tables a design adds below the summary: CDM against the LQ servo, the constraints of a robust
@@ -316,6 +348,9 @@ pub(crate) fn blocks(
         ));
     }
     for d in designs {
+        if let Some(n) = design_notes(d) {
+            blocks.push(Block::Para(n));
+        }
         design_tables(d, &mut blocks);
     }
     blocks.extend(sweeps.iter().filter_map(sweep_text).map(Block::Para));

@@ -299,3 +299,90 @@ fn schema_errors_name_the_problem() {
     );
     assert!(e.contains("4 MiB"), "{e}");
 }
+
+/// The numbers among an SVG's texts.
+fn svg_numbers(svg: &str) -> Vec<f64> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|p| p.split_once('>'))
+        .filter_map(|(_, rest)| rest.split("</text>").next())
+        .filter_map(|t| t.trim().parse::<f64>().ok())
+        .collect()
+}
+
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|p| p.split_once('>'))
+        .filter_map(|(_, rest)| rest.split("</text>").next())
+        .map(|t| t.trim().to_string())
+        .collect()
+}
+
+/// Issue 18 item 6: step figures span their responses, not the slowest root's horizon. The PI
+/// `(100 s + 10)/s` on `1/(s + 1)` closes `s^2 + 101 s + 10` (roots -100.9 and -0.0991) with the zero
+/// -0.1 almost on the slow root (its residue in the step is 0.9 %, inside the 2 % band): the reference
+/// step settles within 0.1 s while `7/0.0991 = 71 s` is its simulated horizon; the disturbance step
+/// `s/((s + 1)(s^2 + 101 s + 10))` keeps the slow root and recovers over tens of seconds. Each figure's time axis ends near 1.5 times its own settling time. The
+/// disturbance panel marks its largest deviation and its recovery, not the reference's "peak" and
+/// "settled"; the root map shows the imaginary axis.
+#[test]
+fn step_figures_span_their_responses() {
+    let file = r#"[plant]
+expr = "1/(s+1)"
+[[design]]
+name = "PI"
+method = "pid"
+kp = 100.0
+ki = 10.0
+[[plot]]
+kind = "step"
+file = "step"
+[[plot]]
+kind = "disturbance"
+file = "dist"
+[[plot]]
+kind = "pzmap"
+file = "roots"
+"#;
+    let r = design::build(file, "t.toml").unwrap_or_else(|e| panic!("{e:?}"));
+    let d = &r.results["designs"][0]["step"];
+    let (ts, h) = (
+        d["settling_time"].as_f64().unwrap(),
+        d["horizon_s"].as_f64().unwrap(),
+    );
+    assert!(ts < 0.1 && h > 50.0, "{ts} {h}");
+    let svg = |name: &str| &r.figures.iter().find(|f| f.0 == name).unwrap().2;
+    let step_max = svg_numbers(svg("step.svg")).into_iter().fold(0.0, f64::max);
+    assert!(
+        step_max < 3.0 * ts.max(0.5),
+        "the step's time axis reaches {step_max} s"
+    );
+    let dist = svg("dist.svg");
+    let dist_max = svg_numbers(dist).into_iter().fold(0.0, f64::max);
+    assert!(
+        dist_max > 10.0 && dist_max < h,
+        "the disturbance's time axis reaches {dist_max} s"
+    );
+    let texts = svg_texts(dist);
+    assert!(
+        texts.iter().any(|t| t.starts_with("largest deviation ")),
+        "{texts:?}"
+    );
+    assert!(
+        texts.iter().any(|t| t.starts_with("recovered ")),
+        "{texts:?}"
+    );
+    assert!(
+        !texts
+            .iter()
+            .any(|t| t.starts_with("peak ") || t.starts_with("settled ")),
+        "{texts:?}"
+    );
+    // the root map: both roots and the imaginary axis (0 among the real-part labels, past the roots)
+    let roots = svg_numbers(svg("roots.svg"));
+    assert!(
+        roots.iter().any(|x| *x >= 0.0) && roots.iter().any(|x| *x <= -100.0),
+        "{roots:?}"
+    );
+}

@@ -95,3 +95,25 @@ fn number_helpers() {
     assert_eq!(short(&serde_json::json!([1.0, 2.5])), "[1, 2.5]");
     assert_eq!(sweep_text(&serde_json::json!({"kind": "step"})), None);
 }
+
+/// Issue 18 item 7: the margins of an unstable loop are marked as not meaningful (the figure kept), and
+/// the design's notes say why; a stable loop's margins are plain numbers.
+#[test]
+fn unstable_margins_are_marked() {
+    let d = p_design(3.0);
+    let Block::Table(_, rows) = summary(std::slice::from_ref(&d), false) else {
+        panic!("not a table")
+    };
+    assert_eq!(rows[0][2], "NO");
+    let gm = 20.0 * (ultimate_gain() / 3.0).log10();
+    assert_eq!(rows[0][3], format!("— (unstable: {gm:.4})"));
+    assert!(rows[0][4].starts_with("— (unstable: "), "{}", rows[0][4]);
+    let n = design_notes(&d).unwrap();
+    assert!(n.contains("not stability margins"), "{n}");
+    let ok = p_design(1.0);
+    assert!(design_notes(&ok).is_none());
+    let Block::Table(_, rows) = summary(std::slice::from_ref(&ok), false) else {
+        panic!()
+    };
+    assert!(!rows[0][3].contains("unstable"));
+}

@@ -171,6 +171,121 @@ impl core::fmt::Display for CdmWarning {
 
 crate::serde_util::serialize_as_text!(CdmWarning);
 
+/// How a CDM design is posed (seed 003 Table 4): the degree `n` of `P(s)`, the unknowns (the free
+/// controller coefficients and the free scale `a_0`) and the `n + 1` coefficient conditions. With fewer
+/// unknowns than conditions, `equations - unknowns` of the `n` targets (`gamma_1..gamma_{n-1}`, `tau`)
+/// follow from the others: they must be left to a range for the design to search (seed 003's DC motor
+/// with `Ac = 1`, `Bc = k1 s + k0`: 3 unknowns for 4 conditions, so `tau` follows from `gamma_1`,
+/// `gamma_2`, and a fixed `tau` with fixed `gamma`s has no design).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Structure {
+    /// The degree of `P(s) = Ac Ap + Bc Bp`.
+    pub degree: usize,
+    /// Free controller coefficients and the scale `a_0`.
+    pub unknowns: usize,
+    /// The coefficient conditions, `degree + 1`.
+    pub equations: usize,
+}
+
+impl Structure {
+    /// How many stability indices a target list gives: `gamma_1..gamma_{n-1}`.
+    pub fn gamma_count(&self) -> usize {
+        self.degree.saturating_sub(1)
+    }
+
+    /// How many of the `n` targets follow from the others (0 when there are as many unknowns as
+    /// conditions or more): that many must have a range to search.
+    pub fn dependent_targets(&self) -> usize {
+        self.equations.saturating_sub(self.unknowns)
+    }
+
+    /// Whether a fixed `tau` can be met together with the `gamma` targets of `spec` (each fixed or a
+    /// range): when no target follows from the others, or when a `gamma` range is left to search.
+    pub fn tau_settable(&self, spec: &DesignSpec) -> bool {
+        self.dependent_targets() == 0
+            || spec
+                .gamma
+                .as_ref()
+                .is_some_and(|g| g.iter().any(|r| r[1] > r[0]))
+    }
+}
+
+/// What a CDM design's targets cannot be, named by the [`DesignSpec`] field at fault (`gamma` or `tau`),
+/// so that a front end shows the message beside that field. [`design`] refuses with the same message.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TargetProblem {
+    /// `gamma` or `tau`.
+    pub key: &'static str,
+    /// The sentence.
+    pub message: String,
+}
+
+/// The structure of the design `spec` for the plant `Ap`, `Bp` ([`Structure`]), without solving it.
+pub fn structure(ap: &Poly, bp: &Poly, spec: &DesignSpec) -> Result<Structure> {
+    let lin = linear_map(ap, bp, spec)?;
+    Ok(Structure {
+        degree: lin.n,
+        unknowns: lin.unknowns.len() + 1,
+        equations: lin.n + 1,
+    })
+}
+
+/// The targets' problems of `spec` on a design of structure `st`: a `gamma` list of the wrong length,
+/// a range that is not `0 < lo <= hi`, and targets all fixed where some must be searched (the first
+/// problem of each field; none when the design can be posed).
+pub fn target_problems(st: &Structure, spec: &DesignSpec) -> Vec<TargetProblem> {
+    let n = st.degree;
+    let mut out = Vec::new();
+    let bad_range = |r: &[f64; 2]| !(r[0] > 0.0 && r[1] >= r[0] && r[1].is_finite());
+    let range_msg = |r: &[f64; 2]| {
+        format!(
+            "targets must be positive ranges lo <= hi, got [{}, {}]",
+            r[0], r[1]
+        )
+    };
+    if let Some(g) = &spec.gamma {
+        if g.len() != st.gamma_count() {
+            out.push(TargetProblem {
+                key: "gamma",
+                message: format!(
+                    "P(s) has degree {n}: give {} stability indices gamma_1..gamma_{}, got {}",
+                    st.gamma_count(),
+                    st.gamma_count(),
+                    g.len()
+                ),
+            });
+        } else if let Some(r) = g.iter().find(|r| bad_range(r)) {
+            out.push(TargetProblem {
+                key: "gamma",
+                message: range_msg(r),
+            });
+        }
+    }
+    if bad_range(&spec.tau) {
+        out.push(TargetProblem {
+            key: "tau",
+            message: range_msg(&spec.tau),
+        });
+    }
+    if out.is_empty() && st.dependent_targets() > 0 {
+        let ranged = spec.tau[1] > spec.tau[0]
+            || spec
+                .gamma
+                .as_ref()
+                .is_some_and(|g| g.iter().any(|r| r[1] > r[0]));
+        if !ranged {
+            out.push(TargetProblem {
+                key: "tau",
+                message: format!(
+                    "the controller's degrees are too low to place P(s): {} unknowns (with the scale a_0) for {} coefficient conditions, and no target range to search; raise deg Ac/Bc or give ranges for gamma/tau",
+                    st.unknowns, st.equations
+                ),
+            });
+        }
+    }
+    out
+}
+
 /// The unknown controller coefficients and the linear map to `P`'s ascending coefficients:
 /// `P = M x + c`.
 struct Linear {
@@ -346,28 +461,18 @@ pub fn design(ap: &Poly, bp: &Poly, spec: &DesignSpec) -> Result<Design> {
             "the characteristic polynomial has degree {n}: CDM needs degree >= 2"
         )));
     }
+    let st = Structure {
+        degree: n,
+        unknowns: lin.unknowns.len() + 1,
+        equations: n + 1,
+    };
+    if let Some(pr) = target_problems(&st, spec).into_iter().next() {
+        return Err(Error::InvalidInput(pr.message));
+    }
     let gamma_ranges = match &spec.gamma {
-        Some(g) => {
-            if g.len() != n - 1 {
-                return Err(Error::InvalidInput(format!(
-                    "P(s) has degree {n}: give {} stability indices gamma_1..gamma_{}, got {}",
-                    n - 1,
-                    n - 1,
-                    g.len()
-                )));
-            }
-            g.clone()
-        }
+        Some(g) => g.clone(),
         None => standard_gamma(n).iter().map(|g| [*g, *g]).collect(),
     };
-    for r in gamma_ranges.iter().chain(std::iter::once(&spec.tau)) {
-        if !(r[0] > 0.0 && r[1] >= r[0] && r[1].is_finite()) {
-            return Err(Error::InvalidInput(format!(
-                "targets must be positive ranges lo <= hi, got [{}, {}]",
-                r[0], r[1]
-            )));
-        }
-    }
     let k = lin.unknowns.len();
     let equations = n + 1;
     let unknowns = k + 1;
@@ -403,11 +508,7 @@ pub fn design(ap: &Poly, bp: &Poly, spec: &DesignSpec) -> Result<Design> {
             },
         )
     } else {
-        if free.is_empty() {
-            return Err(Error::InvalidInput(format!(
-                "the controller's degrees are too low to place P(s): {unknowns} unknowns (with the scale a_0) for {equations} coefficient conditions, and no target range to search; raise deg Ac/Bc or give ranges for gamma/tau"
-            )));
-        }
+        // target_problems refused a search without a range: `free` is not empty here
         // search the free targets (log coordinates) for the least mismatch
         let pack = |z: &[f64]| -> (Vec<f64>, f64) {
             let mut g = nominal_g.clone();

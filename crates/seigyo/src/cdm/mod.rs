@@ -24,8 +24,8 @@ pub use analysis::{
     standard_span_decades,
 };
 pub use design::{
-    CdmWarning, Coef, Design, DesignSpec, EXACT_TOLERANCE, MAX_DEGREE, design, design_and_report,
-    plant_polys,
+    CdmWarning, Coef, Design, DesignSpec, EXACT_TOLERANCE, MAX_DEGREE, Structure, TargetProblem,
+    design, design_and_report, plant_polys, structure, target_problems,
 };
 pub use robustness::{
     ComparisonRow, Robustness, compare_with_lq, control_loop, loop_analysis, robustness,

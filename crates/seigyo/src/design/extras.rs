@@ -24,6 +24,10 @@ pub enum Extras {
         pole_hz: f64,
         /// Real parts of controller poles right of the axis (they matter once an actuator saturates).
         controller_rhp_poles: Vec<f64>,
+        /// Notes on the controller: a negative derivative-filter constant, poles in the right half-plane
+        /// (left out of the JSON when there are none).
+        #[serde(skip_serializing_if = "Vec::is_empty")]
+        warnings: Vec<crate::pid::PlacementWarning>,
     },
     /// A PID given by its gains.
     Pid {

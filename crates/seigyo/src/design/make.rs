@@ -122,6 +122,16 @@ fn pole_placement(name: &str, g: &Tf, p: &PolePlacementParams) -> Result<Made> {
     .filter(|z| z.re > 0.0)
     .map(|z| z.re)
     .collect();
+    let mut warnings = Vec::new();
+    match pp.tau_d {
+        Some(td) if td < 0.0 => {
+            warnings.push(crate::pid::PlacementWarning::NegativeFilter { tau_d: td })
+        }
+        _ if !rhp.is_empty() => {
+            warnings.push(crate::pid::PlacementWarning::UnstableController { poles: rhp.clone() })
+        }
+        _ => {}
+    }
     Ok(Made {
         lp,
         shown,
@@ -132,6 +142,7 @@ fn pole_placement(name: &str, g: &Tf, p: &PolePlacementParams) -> Result<Made> {
             tau_d: pp.tau_d,
             pole_hz: hz,
             controller_rhp_poles: rhp,
+            warnings,
         },
         pid: None,
     })
@@ -283,6 +294,88 @@ fn tune(name: &str, cx: &Context<'_>, p: &TuneParams) -> Result<Made> {
     })
 }
 
+/// The core's design specification of a CDM method (`given`: the lengths of a given `ac` and `bc`).
+fn cdm_spec(
+    name: &str,
+    p: &CdmParams,
+    given: Option<(usize, usize)>,
+) -> Result<crate::cdm::DesignSpec> {
+    let tau = match (p.tau, p.tau_range) {
+        (Some(t), None) => [t, t],
+        (None, Some(r)) => r,
+        // analysing given coefficients needs no target
+        (None, None) if given.is_some() => [1.0, 1.0],
+        _ => return Err(bad(name, "cdm needs `tau` or `tau_range`")),
+    };
+    Ok(crate::cdm::DesignSpec {
+        ac_deg: match (p.ac_deg, given) {
+            (Some(k), _) => k,
+            (None, Some((a, _))) => a.saturating_sub(1),
+            (None, None) => return Err(bad(name, "cdm needs `ac_deg`")),
+        },
+        bc_deg: match (p.bc_deg, given) {
+            (Some(k), _) => k,
+            (None, Some((_, b))) => b.saturating_sub(1),
+            (None, None) => return Err(bad(name, "cdm needs `bc_deg`")),
+        },
+        integral: p.integral.unwrap_or(false),
+        fixed: vec![],
+        gamma: p
+            .gamma
+            .as_ref()
+            .map(|v| v.iter().map(|x| [*x, *x]).collect()),
+        tau,
+    })
+}
+
+impl CdmParams {
+    /// How this design is posed on the plant `g` (its Padé model when `g` has a delay) and what its
+    /// targets cannot be, without solving: the core's [`crate::cdm::Structure`] and
+    /// [`crate::cdm::TargetProblem`]s, each named by the key of these parameters at fault (`gamma`,
+    /// `tau_range`, or `tau` when the target was given so). A design with problems is refused by
+    /// [`Method::design`] with the same message; a front end shows it beside that field.
+    pub fn structure(
+        &self,
+        g: &Tf,
+    ) -> Result<(crate::cdm::Structure, Vec<crate::cdm::TargetProblem>)> {
+        let order = pade_order("cdm", self.pade_order)?;
+        let (ap, bp, _, _) = crate::cdm::plant_polys(g, order)?;
+        let given = match (&self.ac, &self.bc) {
+            (Some(a), Some(b)) => Some((a.len(), b.len())),
+            _ => None,
+        };
+        let spec = cdm_spec("cdm", self, given)?;
+        let st = crate::cdm::structure(&ap, &bp, &spec)?;
+        let mut problems = crate::cdm::target_problems(&st, &spec);
+        for pr in &mut problems {
+            if pr.key == "tau" && self.tau.is_none() {
+                pr.key = "tau_range";
+            }
+        }
+        Ok((st, problems))
+    }
+
+    /// Whether a fixed `tau` can be met with these `gamma` targets on the plant `g` (a structure with
+    /// fewer unknowns than conditions and every `gamma` fixed has its `tau` set by them:
+    /// [`crate::cdm::Structure::tau_settable`]).
+    pub fn tau_settable(&self, g: &Tf) -> Result<bool> {
+        let order = pade_order("cdm", self.pade_order)?;
+        let (ap, bp, _, _) = crate::cdm::plant_polys(g, order)?;
+        let given = match (&self.ac, &self.bc) {
+            (Some(a), Some(b)) => Some((a.len(), b.len())),
+            _ => None,
+        };
+        // the structure does not depend on the tau target: any will do
+        let probe = CdmParams {
+            tau: Some(1.0),
+            tau_range: None,
+            ..self.clone()
+        };
+        let spec = cdm_spec("cdm", &probe, given)?;
+        Ok(crate::cdm::structure(&ap, &bp, &spec)?.tau_settable(&spec))
+    }
+}
+
 fn cdm(name: &str, g: &Tf, p: &CdmParams) -> Result<Made> {
     let e = within(name);
     let order = pade_order(name, p.pade_order)?;
@@ -297,32 +390,7 @@ fn cdm(name: &str, g: &Tf, p: &CdmParams) -> Result<Made> {
             ));
         }
     };
-    let tau = match (p.tau, p.tau_range) {
-        (Some(t), None) => [t, t],
-        (None, Some(r)) => r,
-        // analysing given coefficients needs no target
-        (None, None) if given.is_some() => [1.0, 1.0],
-        _ => return Err(bad(name, "cdm needs `tau` or `tau_range`")),
-    };
-    let spec = crate::cdm::DesignSpec {
-        ac_deg: match (p.ac_deg, &given) {
-            (Some(k), _) => k,
-            (None, Some((a, _))) => a.len().saturating_sub(1),
-            (None, None) => return Err(bad(name, "cdm needs `ac_deg`")),
-        },
-        bc_deg: match (p.bc_deg, &given) {
-            (Some(k), _) => k,
-            (None, Some((_, b))) => b.len().saturating_sub(1),
-            (None, None) => return Err(bad(name, "cdm needs `bc_deg`")),
-        },
-        integral: p.integral.unwrap_or(false),
-        fixed: vec![],
-        gamma: p
-            .gamma
-            .as_ref()
-            .map(|v| v.iter().map(|x| [*x, *x]).collect()),
-        tau,
-    };
+    let spec = cdm_spec(name, p, given.as_ref().map(|(a, b)| (a.len(), b.len())))?;
     let des = match given {
         None => {
             let mut d = crate::cdm::design(&ap, &bp, &spec).map_err(&e)?;

@@ -402,6 +402,16 @@ pub struct LoopAnalysis {
 }
 
 impl LoopAnalysis {
+    /// Whether the gain, phase and delay margins are stability margins: only of a stable closed loop.
+    /// A margin says how much gain, phase or delay the loop takes before a characteristic root reaches the
+    /// imaginary axis; a loop with a root already in the closed right half-plane (a Smith predictor's
+    /// hidden mode included) has no such distance, and the crossing figures of its `L(jw)` (an unstable
+    /// loop's "PM 65 deg") are not robustness. Front ends mark them so; [`Self::delay_margin_s`] is already
+    /// `None` for such a loop.
+    pub fn margins_meaningful(&self) -> bool {
+        self.closed_loop_stable
+    }
+
     /// The specification checked on the computed figures: a lower bound (margins) is met by an infinite
     /// value, an upper bound (step metrics, `Ms`) needs a value; nothing is met by a loop that is not stable.
     fn check(&self, sp: &Spec, open_loop: &Tf) -> Result<Vec<SpecRow>> {

@@ -21,8 +21,8 @@ pub use optimize::{
     uncertainty_samples,
 };
 pub use placement::{
-    DelayLimits, Placement, PolePlacement, PoleSweep, SweepLimits, lowpass2, pole_placement,
-    pole_placement_at, pole_placement_delay_sweep, pole_placement_sweep,
+    DelayLimits, Placement, PlacementWarning, PolePlacement, PoleSweep, SweepLimits, lowpass2,
+    pole_placement, pole_placement_at, pole_placement_delay_sweep, pole_placement_sweep,
 };
 pub use rules::{Rule, check_closed_loop, low_frequency_sign, rule, ultimate_point, zn_ultimate};
 

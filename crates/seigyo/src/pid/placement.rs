@@ -124,6 +124,53 @@ pub struct PolePlacement {
     pub pade_order: usize,
 }
 
+/// What a pole-placement design says about its controller (serialised as its sentence).
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlacementWarning {
+    /// `tau_d < 0`: the derivative term `Kd s/(tau_d s + 1)` has its pole at `s = -1/tau_d > 0`.
+    NegativeFilter {
+        /// The derivative-filter constant (s).
+        tau_d: f64,
+    },
+    /// Controller poles in the right half-plane (a controller of any order; for the PID case see
+    /// [`PlacementWarning::NegativeFilter`]).
+    UnstableController {
+        /// Their real parts (1/s).
+        poles: Vec<f64>,
+    },
+}
+
+impl core::fmt::Display for PlacementWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let rate = |x: f64| {
+            if x.abs() >= 1e4 || x.abs() < 1e-2 {
+                format!("{x:.3e}")
+            } else {
+                format!("{x:.4}")
+            }
+        };
+        match self {
+            PlacementWarning::NegativeFilter { tau_d } => write!(
+                f,
+                "the derivative-filter constant tau_d = {} s is negative: Kd s/(tau_d s + 1) has its pole at s = +{} 1/s, an unstable controller: with a saturating actuator the loop opens and that mode runs away; choose a pole frequency where tau_d > 0 (the pole-placement sweep shows the range)",
+                rate(*tau_d),
+                rate(-1.0 / tau_d)
+            ),
+            PlacementWarning::UnstableController { poles } => write!(
+                f,
+                "the controller has poles in the right half-plane (Re s = +{} 1/s): an unstable controller; with a saturating actuator the loop opens and that mode runs away",
+                poles
+                    .iter()
+                    .map(|p| rate(*p))
+                    .collect::<Vec<_>>()
+                    .join(", +")
+            ),
+        }
+    }
+}
+
+crate::serde_util::serialize_as_text!(PlacementWarning);
+
 /// Pole placement on a Padé model: the plant's delay replaced by its `[n/n]` approximant, the controller
 /// with an integrator and the model's order `m` solves `Dg Dc + Ng Nc = target` (degree `2m`, monic),
 /// a square linear system. For `m = 2` (the seed's case, `C = (n2 s^2 + n1 s + n0)/(d2 s^2 + d1 s)`) the

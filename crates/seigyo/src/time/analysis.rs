@@ -21,6 +21,40 @@ pub struct StepAnalysis {
     pub spectral_abscissa: f64,
 }
 
+impl StepAnalysis {
+    /// The time window that shows this response's features, for a plot: 1.5 times the later of its
+    /// settling time and its peak time (the peak when it lies inside the run; a response returning to its
+    /// initial value, a rejected disturbance, settles when it has recovered), at most the simulated
+    /// horizon; the horizon itself when the response does not settle within it or has no metrics
+    /// (unstable). The simulated horizon follows the slowest characteristic root ([`auto_horizon`]:
+    /// `7/|alpha|`), which a nearly cancelled pole makes many times longer than the response takes (14 s
+    /// for a loop that settles in 1 s).
+    pub fn view_horizon(&self) -> f64 {
+        let h = self.response.horizon_s;
+        let i = &self.info;
+        let Some(ts) = i.settling_time.filter(|t| t.is_finite() && *t <= h) else {
+            return h;
+        };
+        // the peak counts when it is inside the run (a response creeping up to its final value has its
+        // "peak" at the end of the horizon)
+        let last = i
+            .peak_time
+            .filter(|t| t.is_finite() && *t < 0.98 * h)
+            .map_or(ts, |tp| tp.max(ts));
+        if last > 0.0 { (1.5 * last).min(h) } else { h }
+    }
+
+    /// The response on `points` equally spaced times over `[0, t_end]` (`t_end` at most the horizon),
+    /// read from the simulation's dense output: a window of the response without simulating again.
+    pub fn view(&self, t_end: f64, points: usize) -> (Vec<f64>, Vec<f64>) {
+        let t_end = t_end.min(self.response.horizon_s).max(0.0);
+        let n = points.max(2);
+        let t: Vec<f64> = (0..n).map(|k| t_end * k as f64 / (n - 1) as f64).collect();
+        let y = t.iter().map(|&x| self.response.eval(x)).collect();
+        (t, y)
+    }
+}
+
 /// A horizon from the dynamics: `7/|alpha|` (the slowest mode decays to 0.1 %) plus twice the largest delay,
 /// with `alpha` the spectral abscissa; at least five times the largest delay. For an unstable model, five
 /// e-foldings of the fastest-growing mode.

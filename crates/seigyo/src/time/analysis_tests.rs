@@ -115,3 +115,55 @@ fn step_request_refuses_bad_input() {
         assert!(e.is_input_error(), "{e}");
     }
 }
+
+/// Issue 18 item 6: the window a plot shows. `T = 10 (s + 0.1)/((s + 10)(s + 0.099)) 0.99` has a nearly
+/// cancelled slow root (its residue is 0.01 of the step): the horizon follows it (7/0.099 = 70 s) while
+/// the response settles into its 2 % band in well under a second (`1 - e^{-10 t}` reaches 0.98 at
+/// `ln 50/10 = 0.39 s`, the slow mode's 1 % stays inside). The window is 1.5 times the settling time;
+/// the view, read from the dense output, matches the partial-fraction closed form; an unstable model's
+/// window is its horizon.
+#[test]
+fn view_horizon_follows_the_response_not_the_slowest_root() {
+    let g = crate::expr::parse("0.99*10*(s+0.1)/((s+10)*(s+0.099))").unwrap();
+    let a = StepRequest::new(&g).points(400).run().unwrap();
+    let h = a.response.horizon_s;
+    assert!(h > 60.0, "{h}");
+    let ts = a.info.settling_time.unwrap();
+    assert!(ts < 1.0 && ts > 0.3, "{ts}");
+    let w = a.view_horizon();
+    // a monotone response: its "peak" is at the end of the run, not a feature
+    assert!(a.info.peak_time.unwrap() > 0.98 * h);
+    assert!((w - 1.5 * ts).abs() < 1e-12 && w < h / 20.0, "{w} {ts}");
+    // the view: equally spaced, from the dense output (the closed form of the partial fractions)
+    let (t, y) = a.view(w, 101);
+    assert_eq!(t.len(), 101);
+    assert!((t[100] - w).abs() < 1e-12 && t[0] == 0.0);
+    // T/s = 1/s + r1/(s + 10) + r2/(s + 0.099)
+    let r1 = 0.99 * 10.0 * (-10.0 + 0.1) / ((-10.0) * (-10.0 + 0.099));
+    let r2 = 0.99 * 10.0 * (-0.099 + 0.1) / ((-0.099) * (-0.099 + 10.0));
+    for (t, y) in t.iter().zip(&y) {
+        let exact = 1.0 + r1 * (-10.0 * t).exp() + r2 * (-0.099 * t).exp();
+        assert!((y - exact).abs() < 1e-6, "{t}: {y} vs {exact}");
+    }
+    // unstable: no metrics, the whole horizon
+    let u = StepRequest::new(&crate::expr::parse("1/(s-1)").unwrap())
+        .points(50)
+        .run()
+        .unwrap();
+    assert_eq!(u.view_horizon(), u.response.horizon_s);
+}
+
+/// The window includes an overshoot's peak that comes after the settling time (an overshoot smaller than
+/// the band): seed 003's CDM loop `3.125/(0.25 s^3 + 1.25 s^2 + 3.125 s + 3.125)` settles at 1.94 s and
+/// peaks (1 % over) at 2.44 s.
+#[test]
+fn view_horizon_includes_a_late_peak() {
+    let g = crate::expr::parse("3.125/(0.25*s^3+1.25*s^2+3.125*s+3.125)").unwrap();
+    let a = StepRequest::new(&g).points(400).run().unwrap();
+    let (ts, tp) = (a.info.settling_time.unwrap(), a.info.peak_time.unwrap());
+    assert!(
+        tp > ts && (ts - 1.9448).abs() < 1e-3 && (tp - 2.444).abs() < 1e-2,
+        "{ts} {tp}"
+    );
+    assert!((a.view_horizon() - 1.5 * tp).abs() < 1e-12);
+}
