@@ -26,7 +26,8 @@ const browser = await chromium.launch({
 });
 const errors = [];
 try {
-  const page = await browser.newPage({ viewport: { width: 1440, height: 1000 } });
+  // the README's screenshots: a laptop's 1280 x 800
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   page.on("pageerror", (e) => errors.push("page error: " + e.message));
   page.on("console", (m) => {
     // 4xx answers are part of the test (a bad field, an unreachable target, no token)
@@ -80,6 +81,7 @@ try {
   await page.click("#ed-plus");
   await page.waitForFunction((b) => document.getElementById("ed-value").value !== b, before);
   const after = await page.inputValue("#ed-value");
+  await page.waitForFunction(() => document.getElementById("d-figs").dataset.state === "current");
   if (Math.abs(Number(after) - 1.1 * Number(before)) > 1e-6 * Number(before)) fail(`+10 %: ${before} -> ${after}`);
   const diagram1 = await page.innerHTML("#fig-diagram");
   const step1 = await page.innerHTML("#fig-step");
@@ -100,14 +102,11 @@ try {
   await page.fill("#ed-value", "2.5");
   await page.press("#ed-value", "Enter");
   await page.waitForFunction(() => document.querySelector('tr[data-key="cdm.bc.0"] td.v').textContent === "2.5");
-  // a target no controller of this structure can meet is refused with the reason, the design kept
+  // tau follows from gamma_1, gamma_2 in this structure (3 unknowns for 4 conditions): its row is a
+  // result with the reason, not a target that always fails (issue 18 item 7)
   await page.click('tr[data-key="cdm.tau"]');
-  await page.fill("#ed-value", "0.5");
-  await page.press("#ed-value", "Enter");
-  await page.waitForFunction(() => document.getElementById("status").textContent === "error");
-  const toast = await page.textContent("#toast");
-  if (!toast) fail("no message for an unreachable target");
-  console.log("unreachable target: " + toast);
+  if (!(await page.isDisabled("#ed-value")) || !(await page.isDisabled("#ed-plus"))) fail("the tau row can be changed");
+  console.log("tau row: " + (await page.textContent("#ed-note")));
   await page.click("#btn-saveas");
   await page.waitForFunction(() => /saved as #\d+/.test(document.getElementById("status").textContent) && document.getElementById("d-name").textContent.includes("(new)"));
 
@@ -128,7 +127,9 @@ try {
   await boxes.nth(1).check();
   await page.click("#btn-compare");
   await page.waitForFunction(() => document.querySelectorAll("#r-compare .card").length === 3);
-  if ((await page.$$("#r-compare .card:first-child svg")).length !== 3) fail("the overlay figures are missing");
+  await page.waitForFunction(() => document.querySelectorAll("#r-compare .card:first-child svg.plot").length === 2);
+  const legends = await page.$$eval("#cmp-ov-step .legend text", (ts) => ts.map((t) => t.textContent));
+  if (!legends.some((t) => t.startsWith("A: ")) || !legends.some((t) => t.startsWith("B: "))) fail("the overlay's legend: " + legends.join(" | "));
   await page.screenshot({ path: outDir + "/studio-results.png", fullPage: true });
 
   // 5. A core method without a card of its own (lead-lag): its card is built from the method's parameter
@@ -393,14 +394,236 @@ try {
     await p.close();
   }
 
+  // ---------------------------------------------------------------------------------------------------
+  // Issue 18 item 6: plots readable at laptop widths (1280 x 800 and 1024 x 768).
+  // The figures are the core's figure model drawn by the page at its own size.
+  const panel = (p, fig, i) => p.locator("#" + fig + ' g.panel[data-panel="' + i + '"]');
+  const range = async (p, fig, i) => {
+    const g = panel(p, fig, i);
+    return { x0: Number(await g.getAttribute("data-x0")), x1: Number(await g.getAttribute("data-x1")), y0: Number(await g.getAttribute("data-y0")), y1: Number(await g.getAttribute("data-y1")) };
+  };
+  // label boxes of a figure that must not overlap: marker labels against each other, reference-line
+  // labels and legends
+  const overlapsIn = (p, fig) => p.$$eval("#" + fig + " svg.plot g.panel", (gs) => {
+    const bad = [];
+    for (const g of gs) {
+      const boxes = [...g.querySelectorAll("text.marker-label, text.note, g.legend > rect")].map((e) => { const r = e.getBoundingClientRect(); return { r, t: e.textContent || "legend", m: e.classList.contains("marker-label") }; });
+      for (let i = 0; i < boxes.length; i++) for (let j = i + 1; j < boxes.length; j++) {
+        const a = boxes[i].r, b = boxes[j].r;
+        if (!(boxes[i].m || boxes[j].m)) continue;
+        if (a.left < b.right - 1 && b.left < a.right - 1 && a.top < b.bottom - 1 && b.top < a.bottom - 1) bad.push(boxes[i].t + " / " + boxes[j].t);
+      }
+    }
+    return bad;
+  });
+  const checkReadable = async (p, where) => {
+    // every text of every figure at least 11 px (the computed style), tick labels included
+    const sizes = await p.$$eval("#d-figs svg.plot text", (ts) => ts.map((t) => [t.textContent, parseFloat(getComputedStyle(t).fontSize), t.classList.contains("tick")]));
+    if (sizes.filter((x) => x[2]).length < 30) fail(where + ": only " + sizes.length + " texts in the figures");
+    const small = sizes.filter(([, px]) => !(px >= 11));
+    if (small.length) fail(where + ": texts below 11 px: " + JSON.stringify(small.slice(0, 5)));
+    // no figure wider than its box
+    const wide = await p.$$eval("#d-figs .fig", (fs) => fs.filter((f) => { const s = f.querySelector("svg.plot"); return s && s.getBoundingClientRect().right > f.getBoundingClientRect().right + 1; }).map((f) => f.id));
+    if (wide.length) fail(where + ": figures wider than their boxes: " + wide.join(", "));
+    // log axes: 1 is labelled 1, never "0"
+    const logs = await p.$$eval('#d-figs g.panel[data-log-x="1"]', (gs) => gs.map((g) => ({ x0: Number(g.dataset.x0), x1: Number(g.dataset.x1), labels: [...g.querySelectorAll("text.tick-x")].map((t) => t.textContent) })));
+    if (!logs.length) fail(where + ": no log axis");
+    for (const l of logs) {
+      if (l.labels.includes("0")) fail(where + ": a log axis labelled 0: " + l.labels.join(" "));
+      if (l.x0 < 0.9 && l.x1 > 1.1 && !l.labels.includes("1")) fail(where + ": a log axis over 1 without the label 1: " + l.labels.join(" "));
+    }
+    for (const f of ["fig-diagram", "fig-step", "fig-bode", "fig-roots"]) {
+      const o = await overlapsIn(p, f);
+      if (o.length) fail(where + ": overlapping labels in " + f + ": " + o.join("; "));
+    }
+    // the root map: every root whole inside its frame, the imaginary axis in view
+    const roots = await p.$$eval("#fig-roots g.panel", (gs) => gs.map((g) => { const f = g.querySelector("rect.frame").getBoundingClientRect(); return { x0: Number(g.dataset.x0), x1: Number(g.dataset.x1), out: [...g.querySelectorAll("path.line")].filter((e) => { const r = e.getBoundingClientRect(); return r.left < f.left || r.right > f.right || r.top < f.top || r.bottom > f.bottom; }).length, n: g.querySelectorAll("path.line").length }; }));
+    if (!roots.length || roots[0].n < 3 || roots[0].out || !(roots[0].x0 < 0 && roots[0].x1 > 0)) fail(where + ": the root map: " + JSON.stringify(roots));
+  };
+  for (const [w, h] of [[1280, 800], [1024, 768]]) {
+    const where = w + "x" + h;
+    const p = await browser.newPage({ viewport: { width: w, height: h } });
+    await ready(p);
+    await p.click("#btn-start");
+    await p.waitForSelector("#screen-design.on");
+    await checkReadable(p, where + " seed 003");
+    // the stability limits gamma_i* of seed 003 lie between 0.35 and 0.5: a gamma tick below 1
+    const gticks = await p.$$eval('#fig-diagram g.panel[data-panel="1"] text.tick-y', (ts) => ts.map((t) => Number(t.textContent)));
+    if (!gticks.some((v) => v > 0 && v < 1)) fail(where + ": no gamma tick below 1: " + gticks.join(" "));
+    // the step panels span the response (1.5 x the later of settling and the peak), not 14 s
+    const m = await p.evaluate(() => state.ev.metrics);
+    const sr = await range(p, "fig-step", 0);
+    if (sr.x1 > 1.5 * Math.max(m.settling_time, m.peak_time) * 1.01 || sr.x1 < m.settling_time) fail(where + ": the step spans " + sr.x1 + " s for a settling time of " + m.settling_time);
+    // the disturbance panel has its own markers, not the reference's
+    const dl = await p.$$eval('#fig-step g.panel[data-panel="1"] text.marker-label', (ts) => ts.map((t) => t.textContent));
+    if (!dl.some((t) => t.startsWith("largest deviation")) || dl.some((t) => t.startsWith("peak") || t.startsWith("settled"))) fail(where + ": the disturbance markers: " + dl.join(" | "));
+    // hover: a read-out of the nearest value
+    const frameBox = async () => { const l = p.locator('#fig-step g.panel[data-panel="0"] rect.frame'); await l.scrollIntoViewIfNeeded(); return l.boundingBox(); };
+    let frame = await frameBox();
+    await p.mouse.move(frame.x + frame.width * 0.4, frame.y + frame.height * 0.5);
+    await p.waitForFunction(() => { const r = document.querySelector("#fig-step .readout"); return r && r.style.display === "block" && /time \(s\) [\d.]+, output [\d.-]+/.test(r.textContent); });
+    const readout = await p.textContent("#fig-step .readout");
+    // zoom: the wheel narrows the time axis around the pointer, "reset zoom" restores it
+    await p.mouse.wheel(0, -400);
+    await p.waitForFunction((x) => Number(document.querySelector('#fig-step g.panel[data-panel="0"]').dataset.x1) < x - 1e-9, sr.x1);
+    const zr = await range(p, "fig-step", 0);
+    if (!(zr.x1 - zr.x0 < 0.9 * (sr.x1 - sr.x0))) fail(where + ": zoom: " + JSON.stringify([sr, zr]));
+    // a change keeps the zoom while tuning; the previous design is the dashed baseline
+    await p.click('tr[data-key="cdm.bc.1"]');
+    await p.click("#ed-bar span:nth-child(4)");
+    await p.click("#ed-plus");
+    await current(p);
+    await p.waitForFunction(() => document.querySelectorAll("#fig-step path.baseline").length >= 2);
+    const zk = await range(p, "fig-step", 0);
+    if (Math.abs(zk.x1 - zr.x1) > 1e-9) fail(where + ": the zoom was lost on a change");
+    const dash = await p.$$eval("#d-figs path.baseline", (ps) => ps.map((e) => e.getAttribute("stroke-dasharray")));
+    if (!dash.length || dash.some((d) => !d || d === "none")) fail(where + ": the baseline is not dashed: " + dash.join(","));
+    for (const f of ["fig-step", "fig-bode", "fig-diagram"]) {
+      if (!(await p.$$eval("#" + f + " .legend-base", (ts) => ts.map((t) => t.textContent))).includes("previous design")) fail(where + ": no baseline legend in " + f);
+    }
+    if ((await p.$$("#fig-roots circle.baseline")).length < 3) fail(where + ": the previous roots are not shown");
+    frame = await frameBox();
+    if (w === 1280) {
+      await p.mouse.move(frame.x + frame.width * 0.3, frame.y + frame.height * 0.4);
+      await p.waitForFunction(() => document.querySelector("#fig-step .readout").style.display === "block");
+      await p.screenshot({ path: outDir + "/studio-tuning.png", fullPage: true });
+    }
+    // reset: back to the figure's own window (the changed design's)
+    await p.click("#fig-step .zoomreset");
+    await p.waitForFunction(() => Number(document.querySelector('#fig-step g.panel[data-panel="0"]').dataset.x1) === FIGS["fig-step"].fig.panels[0].x_range[1]);
+    // double click resets too, drag pans
+    frame = await frameBox();
+    await p.mouse.move(frame.x + frame.width * 0.5, frame.y + frame.height * 0.5);
+    await p.mouse.wheel(0, -400);
+    await p.waitForSelector("#fig-step .zoomreset");
+    const before = await range(p, "fig-step", 0);
+    await p.mouse.move(frame.x + frame.width * 0.5, frame.y + frame.height * 0.5);
+    await p.mouse.down();
+    await p.mouse.move(frame.x + frame.width * 0.3, frame.y + frame.height * 0.5, { steps: 4 });
+    await p.mouse.up();
+    const panned = await range(p, "fig-step", 0);
+    if (!(panned.x0 > before.x0)) fail(where + ": dragging did not pan: " + JSON.stringify([before, panned]));
+    await p.dblclick('#fig-step g.panel[data-panel="0"] rect.frame');
+    await p.waitForFunction(() => !document.querySelector("#fig-step .zoomreset"));
+    console.log(where + ": readable, hover '" + readout + "', zoom " + sr.x1.toFixed(3) + " -> " + zr.x1.toFixed(3) + " s, baseline dashed");
+    // a dead time: the phase is shown down to its region of interest (not to -1400 deg), the crossovers in view
+    await p.click("#tab-params");
+    await p.selectOption("#f-plant-mode", "expr");
+    await p.fill("#f-expr", "exp(-1*s)/(0.1*s+1)");
+    await p.selectOption("#f-method", "pid");
+    await p.click("#btn-start");
+    await p.waitForFunction(() => document.getElementById("d-controller").textContent.startsWith("kp"));
+    await current(p);
+    await checkReadable(p, where + " dead time");
+    const ph = await range(p, "fig-bode", 1);
+    const phLabels = await p.$$eval('#fig-bode g.panel[data-panel="1"] text.tick-y', (ts) => ts.map((t) => Number(t.textContent)));
+    if (ph.y0 < -360 || Math.min(...phLabels) < -360) fail(where + ": the phase runs to " + ph.y0 + " deg (labels " + phLabels.join(" ") + ")");
+    const phNotes = await p.$$eval('#fig-bode g.panel[data-panel="1"] text', (ts) => ts.map((t) => t.textContent));
+    if (!phNotes.includes("-180 deg") || !phNotes.some((t) => /^PM /.test(t))) fail(where + ": the crossover or -180 deg line is not in view: " + phNotes.join(" | "));
+    if (w === 1280) await p.screenshot({ path: outDir + "/studio-dead-time.png", fullPage: true });
+    if (w === 1024) await p.screenshot({ path: outDir + "/studio-design-1024.png", fullPage: true });
+    console.log(where + ": dead-time phase shown from " + ph.y0 + " deg");
+    await p.close();
+  }
+
+  // Issue 18 item 7: messages and notes.
+  {
+    const p = await fresh();
+    // no parser text for malformed requests (a value of the wrong type past column 500, a range of one
+    // entry, a change without its value, a generic card's text for a number)
+    const answers = await p.evaluate(async () => {
+      const h = { "X-Seigyo-Token": TOKEN, "Content-Type": "application/json" };
+      const d = await (await fetch("/api/default", { headers: h })).json();
+      const post = async (body) => (await (await fetch("/api/evaluate", { method: "POST", headers: h, body })).json()).error;
+      const long = JSON.parse(JSON.stringify(d));
+      long.name = "x".repeat(520);
+      const s = JSON.stringify({ doc: long }).replace('"delay":0', '"delay":"abc"');
+      const one = JSON.parse(JSON.stringify(d)); one.cdm.tau_range = [1];
+      const ll = JSON.parse(JSON.stringify(d)); ll.method = "lead-lag"; ll.plant = { mode: "expr", expr: "exp(-0.1*s)/(s*(s+1))" }; ll.params = { wc_rad_s: "abc", pm_deg: 45 };
+      return [await post(s), await post(JSON.stringify({ doc: one })), await post(JSON.stringify({ doc: d, set: { key: "cdm.tau" } })), await post(JSON.stringify({ doc: ll }))];
+    });
+    for (const a of answers) {
+      if (!a || !a.message || !(a.fields || []).length) fail("a malformed request without a field: " + JSON.stringify(a));
+      if (/expected (f64|f32|usize|u64|struct|a sequence|an array)|invalid (type|length|value)|line \d+ column \d+|`/.test(a.message)) fail("parser text in a message: " + a.message);
+    }
+    console.log("malformed requests: " + answers.map((a) => a.fields[0].field + ": " + a.fields[0].message).join(" | "));
+    // gamma and tau errors beside their fields, not under the buttons
+    await p.fill("#f-gamma", "2.5, 2, 2");
+    await p.click("#btn-start");
+    await p.waitForFunction(() => document.querySelector('[data-err="cdm.gamma"]').textContent.length > 0);
+    if (!/give 2 stability indices/.test(await p.textContent('[data-err="cdm.gamma"]'))) fail("gamma: " + (await p.textContent('[data-err="cdm.gamma"]')));
+    if ((await p.textContent("#params-error")) !== "") fail("the gamma error under the buttons: " + (await p.textContent("#params-error")));
+    await p.fill("#f-gamma", "2.5, 2");
+    await p.fill("#f-tau-lo", "1.5");
+    await p.fill("#f-tau-hi", "1.5");
+    await p.click("#btn-start");
+    await p.waitForFunction(() => document.querySelector('[data-err="cdm.tau_range"]').textContent.length > 0);
+    const tauMsg = await p.textContent('[data-err="cdm.tau_range"]');
+    if (!/3 unknowns/.test(tauMsg) || (await p.textContent("#params-error")) !== "") fail("tau: '" + tauMsg + "' / '" + (await p.textContent("#params-error")) + "'");
+    if ((await p.getAttribute("#f-tau-lo", "aria-invalid")) !== "true") fail("tau: not marked beside its field");
+    await p.screenshot({ path: outDir + "/studio-target-error.png" });
+    // seed 003's structure sets tau from the gammas: the row is a result with its reason, not a target
+    // that always fails
+    await p.fill("#f-tau-lo", "1");
+    await p.fill("#f-tau-hi", "10");
+    await p.click("#btn-start");
+    await p.waitForSelector("#screen-design.on");
+    if ((await p.textContent('tr[data-key="cdm.tau"] td.k')) !== "result") fail("the tau row: " + (await p.textContent('tr[data-key="cdm.tau"]')));
+    await p.click('tr[data-key="cdm.tau"]');
+    if (!(await p.isDisabled("#ed-plus")) || !(await p.isDisabled("#ed-value"))) fail("the tau row can be changed");
+    if (!/unknowns/.test(await p.textContent("#ed-note"))) fail("the tau row has no reason: " + (await p.textContent("#ed-note")));
+    await p.click('tr[data-key="cdm.gamma.0"]');
+    if (await p.isDisabled("#ed-plus")) fail("gamma_1 is not adjustable");
+    // a pole-placement design with tau_d < 0 has the core's note; an unstable one its margins marked
+    await p.click("#tab-params");
+    await p.selectOption("#f-plant-mode", "expr");
+    await p.fill("#f-expr", "0.4*exp(-0.008*s)");
+    await p.selectOption("#f-method", "pole-placement");
+    await p.fill("#f-name", "unstable pole placement");
+    await p.fill("#f-pole-hz", "80");
+    await p.fill("#f-filter-hz", "0");
+    await p.click("#btn-analyse");
+    await p.waitForFunction(() => /tau_d = -/.test(document.getElementById("d-notes").textContent));
+    if (!/derivative-filter constant tau_d = -[\d.e-]+ s is negative/.test(await p.textContent("#d-notes"))) fail("no tau_d note: " + (await p.textContent("#d-notes")));
+    // that design (80 Hz) is also unstable: its margins are marked
+    await p.waitForSelector("#screen-design.on");
+    if ((await p.textContent("#d-verdict")) !== "UNSTABLE") fail("80 Hz: " + (await p.textContent("#d-verdict")));
+    const mt = await p.$$eval("#d-metrics .metric", (ms) => ms.map((m) => [m.querySelector(":scope > span").textContent, m.querySelector("b").innerHTML]));
+    for (const name of ["gain margin (dB)", "phase margin (deg)", "delay margin (s)"]) {
+      const c = mt.find((x) => x[0] === name);
+      if (!c || !c[1].includes("— (unstable)")) fail("an unstable loop's " + name + ": " + JSON.stringify(c));
+    }
+    if (!mt.find((x) => x[0] === "phase margin (deg)")[1].includes('class="greyed"')) fail("the unstable loop's phase margin is not shown greyed");
+    if (!/not stability margins/.test(await p.textContent("#d-notes"))) fail("no note on the unstable loop's margins");
+    await p.screenshot({ path: outDir + "/studio-unstable.png", fullPage: true });
+    await p.click("#btn-save");
+    await p.waitForFunction(() => /saved as #\d+/.test(document.getElementById("status").textContent));
+    await p.click("#tab-results");
+    await p.waitForFunction(() => [...document.querySelectorAll("#r-table tr[data-id]")].some((r) => r.textContent.includes("unstable pole placement")));
+    const rowText = await p.locator("#r-table tr[data-id]", { hasText: "unstable pole placement" }).textContent();
+    if (!rowText.includes("— (unstable)")) fail("the list shows an unstable loop's margins as numbers: " + rowText);
+    // a Smith predictor: the delay margin of its loop next to its phase margin (not 0 s)
+    await p.click("#tab-params");
+    await p.fill("#f-expr", "exp(-1*s)/(s+1)");
+    await p.selectOption("#f-method", "smith");
+    await p.fill("#f-model", "");
+    await p.click("#btn-analyse");
+    await p.waitForFunction(() => /Smith/.test(document.getElementById("d-controller").textContent));
+    const sm = await p.$$eval("#d-metrics .metric", (ms) => Object.fromEntries(ms.map((m) => [m.querySelector(":scope > span").textContent, m.querySelector("b").textContent])));
+    if (sm["phase margin (deg)"] !== "68.19" || sm["delay margin (s)"] !== "2.3485") fail("Smith predictor: " + JSON.stringify(sm));
+    console.log("Smith predictor: PM " + sm["phase margin (deg)"] + " deg, delay margin " + sm["delay margin (s)"] + " s");
+    await p.close();
+  }
+
   // 6. The API refuses a request without the token (the browser cannot forge Host; the Rust tests do).
   const status = await page.evaluate(async () => (await fetch("/api/designs")).status);
   if (status !== 401) fail("a request without the token answered " + status);
   if (errors.length) fail(errors.join("\n"));
   console.log("e2e ok: " + names.length + " designs listed");
 } catch (e) {
+  // the page that failed is the last one opened
   const pages = browser.contexts().flatMap((c) => c.pages());
-  if (pages.length) await pages[0].screenshot({ path: outDir + "/studio-failure.png", fullPage: true });
+  if (pages.length) await pages[pages.length - 1].screenshot({ path: outDir + "/studio-failure.png", fullPage: true }).catch(() => {});
   throw e;
 } finally {
   await browser.close();

@@ -42,21 +42,29 @@ pub struct Param {
     pub label: String,
     /// Current value.
     pub value: f64,
-    /// `coefficient` (changed and analysed as it is) or `target` (changed, then the design is solved again).
+    /// `coefficient` (changed and analysed as it is), `target` (changed, then the design is solved again)
+    /// or `result` (what the design gives, not adjustable: a CDM `tau` that follows from the `gamma`
+    /// targets of its structure).
     pub kind: &'static str,
+    /// Why a `result` cannot be set, and what would let it be (from the core's design structure).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
 }
 
-/// The figures, as SVG text sized to their containers.
+/// The figures as data: `seigyo-plot`'s figure model (panels of lines, markers, reference lines, ranges),
+/// which the page draws itself at its own size (tick labels >= 11 px at every width), with hover
+/// read-outs, zoom and a baseline; the same model `seigyo design` renders as SVG.
 #[derive(Clone, Debug, Serialize)]
 pub struct Figures {
     /// The coefficient diagram (`None` when the characteristic equation has a delay and no CDM model).
-    pub diagram: Option<String>,
-    /// Reference and disturbance steps.
-    pub step: String,
-    /// Bode with margins.
-    pub bode: String,
+    pub diagram: Option<seigyo_plot::Figure>,
+    /// Reference and disturbance steps, each panel over its own response's window (the data run on to
+    /// the simulated horizon, sparser, for zooming out and overlays).
+    pub step: seigyo_plot::Figure,
+    /// Bode with margins (the phase of a dead time limited to its region of interest).
+    pub bode: seigyo_plot::Figure,
     /// Closed-loop characteristic roots.
-    pub roots: String,
+    pub roots: seigyo_plot::Figure,
 }
 
 /// A document evaluated.
@@ -264,7 +272,7 @@ pub fn to_file(d: &Doc, solve: bool) -> Result<File, Vec<FieldError>> {
             let mut m = d.params.clone();
             m.insert("method".into(), Value::String(other.name().into()));
             serde_json::from_value::<Method>(Value::Object(m))
-                .map_err(|x| vec![FieldError::new("params", x.to_string())])?
+                .map_err(|x| vec![param_error(&x.to_string())])?
         }
     };
     let ds = DesignSpec {
@@ -292,6 +300,66 @@ pub fn to_file(d: &Doc, solve: bool) -> Result<File, Vec<FieldError>> {
         simulation: None,
         relay: None,
     })
+}
+
+/// What a value must be, in words, from the reader's `expected ...` (`f64`, `usize`, `a boolean`).
+fn expected_words(exp: &str) -> Option<&'static str> {
+    let e = exp.trim_end_matches(|c: char| c == '.' || c.is_whitespace());
+    Some(match e {
+        "f64" | "f32" => "a number (with a decimal point, e.g. 0.1)",
+        "usize" | "u64" | "u32" | "u16" | "u8" => "a whole number (0, 1, 2, ...)",
+        "i64" | "i32" => "a whole number",
+        "a boolean" => "true or false",
+        "a string" => "text",
+        _ if e.starts_with("a sequence") || e.starts_with("an array") => "a list",
+        _ => return None,
+    })
+}
+
+/// The error of a generic method card's parameters as the core's reader words it (``method NAME: `key`:
+/// invalid type: string "abc", expected f64``) as the field of that key (`params.key`) and a sentence in
+/// words: never the parser's `expected f64` or `invalid type`.
+fn param_error(msg: &str) -> FieldError {
+    let rest = match msg.strip_prefix("method ").and_then(|m| m.split_once(": ")) {
+        Some((_, r)) => r,
+        None => msg,
+    };
+    let (key, what) = match rest.strip_prefix('`').and_then(|r| r.split_once("`: ")) {
+        Some((k, w)) => (Some(k), w),
+        None => (None, rest),
+    };
+    let field = key.map_or("params".to_string(), |k| format!("params.{k}"));
+    let words = if let Some(r) = what.strip_prefix("unknown field `") {
+        let (name, known) = r.split_once('`').unwrap_or((r, ""));
+        let known = known
+            .split_once("expected one of ")
+            .map(|(_, k)| k.replace('`', ""))
+            .unwrap_or_default();
+        return FieldError::new(
+            "params",
+            format!("unknown parameter \u{201c}{name}\u{201d} (this method takes {known})"),
+        );
+    } else if let Some(r) = what.strip_prefix("missing field `") {
+        let name = r.split('`').next().unwrap_or(r);
+        return FieldError::new(&format!("params.{name}"), "required");
+    } else if let Some((got, exp)) = what
+        .strip_prefix("invalid type: ")
+        .or_else(|| what.strip_prefix("invalid value: "))
+        .and_then(|r| r.split_once(", expected "))
+    {
+        let got = got
+            .replace("floating point ", "")
+            .replace("integer ", "")
+            .replace("string ", "the text ")
+            .replace('`', "");
+        match expected_words(exp) {
+            Some(w) => format!("{w} is required, not {got}"),
+            None => format!("not {got}"),
+        }
+    } else {
+        what.replace('`', "\"")
+    };
+    FieldError::new(&field, words)
 }
 
 /// How many characteristic roots the design screen lists (the rightmost).
@@ -363,6 +431,29 @@ fn floats(v: &Value) -> Vec<f64> {
 pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
     let solve = solve || (doc.method == "cdm" && (doc.cdm.ac.is_empty() || doc.cdm.bc.is_empty()));
     let file = to_file(doc, solve).map_err(Failure::Fields)?;
+    // a CDM design's targets that cannot be as given, named beside their fields (the core's check, the
+    // messages its design refuses with)
+    if let Some(seigyo::design::Method::Cdm(p)) = file.design.first().map(|d| &d.method) {
+        if p.ac.is_none() {
+            if let Ok(g) = seigyo::expr::parse(&file.plant.expr) {
+                if let Ok((_, problems)) = p.structure(&g) {
+                    let errs: Vec<FieldError> = problems
+                        .iter()
+                        .map(|pr| {
+                            let field = match pr.key {
+                                "gamma" => "cdm.gamma",
+                                _ => "cdm.tau_range",
+                            };
+                            FieldError::new(field, pr.message.clone())
+                        })
+                        .collect();
+                    if !errs.is_empty() {
+                        return Err(Failure::Fields(errs));
+                    }
+                }
+            }
+        }
+    }
     let (_, designs, step) = seigyo_report::design::evaluate(&file, "design")
         .map_err(|e| Failure::of(e, |m| m.trim_start_matches("design: ").to_string()))?;
     let d = designs
@@ -370,12 +461,14 @@ pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
         .next()
         .ok_or_else(|| Failure::Compute("no design".into()))?;
     let mut doc = doc.clone();
-    // the method's notes (a tuning rule's, CDM's), then the figures'
-    let mut notes: Vec<String> = match &d.design {
-        Extras::Tune { warnings, .. } => warnings.iter().map(|w| w.to_string()).collect(),
-        Extras::Cdm { warnings, .. } => warnings.iter().map(|w| w.to_string()).collect(),
-        _ => vec![],
-    };
+    // the method's notes (a tuning rule's, CDM's, a pole placement's), then the figures'
+    let mut notes: Vec<String> = seigyo_report::design::design_warnings(&d);
+    if !d.analysis.margins_meaningful() {
+        notes.push(
+            "the closed loop is unstable: its gain and phase margins are crossing figures of L(jw), not stability margins (shown greyed)"
+                .into(),
+        );
+    }
     // read the controller back (typed: the design's extras, no text round trip)
     match (&d.design, doc.method.as_str()) {
         (Extras::Cdm { ac, bc, .. }, "cdm") => {
@@ -458,8 +551,19 @@ pub fn evaluate(doc: &Doc, solve: bool) -> Result<Evaluation, Failure> {
         "spectral_abscissa": a.spectral_abscissa,
         "spec": a.spec,
         "design": d.design,
+        "margins_meaningful": a.margins_meaningful(),
     });
-    let parameters = parameters(&doc, &metrics);
+    // a CDM tau that follows from the gamma targets of its structure is a result, not a target
+    let tau_fixed_by = match file.design.first().map(|x| &x.method) {
+        Some(seigyo::design::Method::Cdm(p)) if doc.method == "cdm" => {
+            match (p.tau_settable(&d.plant), p.structure(&d.plant)) {
+                (Ok(false), Ok((st, _))) => Some(st),
+                _ => None,
+            }
+        }
+        _ => None,
+    };
+    let parameters = parameters(&doc, &metrics, tau_fixed_by);
     let characteristic = characteristic(&d, &doc.method);
     Ok(Evaluation {
         controller: d.controller.clone(),
@@ -478,17 +582,19 @@ pub fn summary(e: &Evaluation) -> Value {
     json!({
         "method": e.doc.method, "controller": e.controller, "stable": m["stable"],
         "gain_margin_db": m["gain_margin_db"], "phase_margin_deg": m["phase_margin_deg"],
+        "margins_meaningful": m["margins_meaningful"],
         "overshoot_pct": m["overshoot_pct"], "settling_time": m["settling_time"],
         "gamma": m["gamma"], "tau": m["tau"],
     })
 }
 
-fn parameters(d: &Doc, m: &Value) -> Vec<Param> {
+fn parameters(d: &Doc, m: &Value, tau_fixed_by: Option<seigyo::cdm::Structure>) -> Vec<Param> {
     let p = |key: String, label: String, value: f64, kind: &'static str| Param {
         key,
         label,
         value,
         kind,
+        note: None,
     };
     let mut out = Vec::new();
     match d.method.as_str() {
@@ -527,7 +633,18 @@ fn parameters(d: &Doc, m: &Value) -> Vec<Param> {
                 ));
             }
             if let Some(t) = num(&m["tau"]) {
-                out.push(p("cdm.tau".into(), "tau target (s)".into(), t, "target"));
+                match tau_fixed_by {
+                    // fewer unknowns than conditions, every gamma fixed: tau follows from them (setting
+                    // it could only fail)
+                    Some(st) => out.push(Param {
+                        note: Some(format!(
+                            "tau follows from the gamma targets here: {} unknowns (with the scale a_0) for {} coefficient conditions of P(s); raise deg Ac or deg Bc to set tau",
+                            st.unknowns, st.equations
+                        )),
+                        ..p("cdm.tau".into(), "tau (s), from the gamma targets".into(), t, "result")
+                    }),
+                    None => out.push(p("cdm.tau".into(), "tau target (s)".into(), t, "target")),
+                }
             }
         }
         "pid" => {
@@ -663,10 +780,59 @@ fn responsive(svg: String) -> String {
     }
 }
 
-fn render(fig: &seigyo_plot::Figure) -> Result<String, seigyo::Error> {
-    seigyo_plot::render_svg(fig)
-        .map(responsive)
-        .map_err(|e| seigyo::Error::InvalidInput(e.to_string()))
+/// A step response as a plot line: dense over its window (`points`), then sparser to the simulated
+/// horizon (for zooming out and for an overlay with a slower design), read from the simulation's dense
+/// output.
+fn step_line(a: &seigyo::time::StepAnalysis, window: f64, points: usize) -> (Vec<f64>, Vec<f64>) {
+    let (mut t, mut y) = a.view(window, points);
+    let h = a.response.horizon_s;
+    if h > window * (1.0 + 1e-9) {
+        let n = 200;
+        for k in 1..=n {
+            let x = window + (h - window) * k as f64 / n as f64;
+            t.push(x);
+            y.push(a.response.eval(x));
+        }
+    }
+    (t, y)
+}
+
+/// A step analysis of `tf` on the automatic horizon; an unstable loop's on a horizon where it has grown
+/// e^5-fold past its longest delay (said in `notes` once).
+fn step_analysis(
+    tf: &Tf,
+    opts: seigyo::time::StepOptions,
+    sigma: f64,
+    notes: &mut Vec<String>,
+) -> Result<seigyo::time::StepAnalysis, seigyo::Error> {
+    match seigyo::time::StepRequest::new(tf)
+        .points(400)
+        .options(opts)
+        .run()
+    {
+        Ok(a) => Ok(a),
+        Err(_) => {
+            let sigma = Some(sigma)
+                .filter(|x| x.is_finite())
+                .unwrap_or(1.0)
+                .max(1e-6);
+            let delay = tf.delays().into_iter().fold(0.0f64, f64::max);
+            let h = 5.0 / sigma + delay;
+            let note = format!(
+                "the closed loop is unstable (rightmost root {} 1/s): the steps are shown for {} s",
+                seigyo_report::text::fmt(sigma),
+                seigyo_report::text::fmt(h)
+            );
+            if !notes.contains(&note) {
+                notes.push(note);
+            }
+            seigyo::time::StepRequest::new(tf)
+                .horizon(h)
+                .points(400)
+                .options(opts)
+                .run()
+        }
+    }
 }
 
 fn figures(
@@ -704,93 +870,58 @@ fn figures(
         Some(c) if c.len() >= 3 && c.iter().all(|x| x.is_finite()) => {
             let mut f = seigyo_report::design::diagram_figure(&Poly::new(c), title)?;
             f.size = (640, 720);
-            Some(render(&f)?)
+            Some(f)
         }
         _ => None,
     };
-    // steps: reference above, input disturbance below, on one horizon; an unstable loop is shown until
-    // it has grown e^5-fold past its longest delay
-    let a = match seigyo::time::StepRequest::new(&d.lp.reference)
-        .points(400)
-        .options(*step)
-        .run()
-    {
-        Ok(a) => a,
-        Err(_) => {
-            let sigma = Some(d.analysis.spectral_abscissa)
-                .filter(|x| x.is_finite())
-                .unwrap_or(1.0)
-                .max(1e-6);
-            let delay = d.lp.reference.delays().into_iter().fold(0.0f64, f64::max);
-            let h = 5.0 / sigma + delay;
-            notes.push(format!(
-                "the closed loop is unstable (rightmost root {} 1/s): the steps are shown for {} s",
-                seigyo_report::text::fmt(sigma),
-                seigyo_report::text::fmt(h)
-            ));
-            seigyo::time::StepRequest::new(&d.lp.reference)
-                .horizon(h)
-                .points(400)
-                .options(*step)
-                .run()?
-        }
-    };
-    let h = a.response.horizon_s;
-    let dist = seigyo::time::step(&d.lp.disturbance, h, 400)?;
-    let mut markers = Vec::new();
-    if let (Some(p), Some(tp)) = (a.info.peak, a.info.peak_time) {
-        markers.push(seigyo_plot::Marker {
-            label: format!("peak {p:.3} at {tp:.3} s"),
-            x: tp,
-            y: p,
-        });
-    }
-    if let Some(ts) = a.info.settling_time.filter(|t| *t <= h) {
-        markers.push(seigyo_plot::Marker {
-            label: format!("settled {ts:.3} s"),
-            x: ts,
-            y: a.response.eval(ts),
-        });
-    }
+    // steps: reference above, input disturbance below, each over the window its response needs (the
+    // core's view horizon), marked with its own features
+    let sigma = d.analysis.spectral_abscissa;
+    let a = step_analysis(&d.lp.reference, *step, sigma, notes)?;
+    let b = step_analysis(&d.lp.disturbance, step.for_disturbance(), sigma, notes)?;
+    let (wa, wb) = (a.view_horizon(), b.view_horizon());
+    let (ta, ya) = step_line(&a, wa, 400);
+    let (tb, yb) = step_line(&b, wb, 400);
     let mut sf = seigyo_plot::step_figure(
         "Step responses",
-        &[(
-            "reference step".into(),
-            a.response.t.clone(),
-            a.response.y.clone(),
-        )],
+        &[("reference step".into(), ta, ya)],
         a.info.steady_state.map(|y| (y, step.settling_band)),
-        markers,
+        seigyo_report::design::step_markers(&a, false, wa),
     );
     sf.panels[0].title = "reference r -> y".into();
+    sf.panels[0].x_range = Some((0.0, wa));
     sf.panels.push(seigyo_plot::Panel {
         title: "input disturbance d -> y".into(),
         x_label: "time (s)".into(),
         y_label: "output".into(),
-        lines: vec![seigyo_plot::Line::new("disturbance step", dist.t, dist.y)],
+        lines: vec![seigyo_plot::Line::new("disturbance step", tb, yb)],
+        markers: seigyo_report::design::step_markers(&b, true, wb),
         hlines: vec![(0.0, String::new())],
+        x_range: Some((0.0, wb)),
+        legend: seigyo_plot::LegendAt::LowerRight,
         ..Default::default()
     });
     sf.size = (640, 720);
     // Bode with margins
     let (lo, hi) = seigyo::freq::plot_range(&d.lp.open_loop);
     let w = seigyo::freq::grid_between(&d.lp.open_loop, lo, hi);
-    let b = seigyo::freq::bode(&d.lp.open_loop, &w)?;
+    let bo = seigyo::freq::bode(&d.lp.open_loop, &w)?;
     let marks = seigyo_report::design::bode_marks(&d.lp.open_loop, 1.0)?;
     let mut bf = seigyo_plot::bode_figure(
         "Loop L = C G (Bode, margins marked)",
         &[seigyo_plot::BodeSeries {
-            label: String::new(),
+            label: "L(jw)".into(),
             w,
-            mag_db: b.mag_db,
-            phase_deg: b.phase_deg,
+            mag_db: bo.mag_db,
+            phase_deg: bo.phase_deg,
         }],
         false,
         &marks,
     );
     bf.size = (640, 720);
     // roots: the core's verdict's, of the characteristic (quasi-)polynomial (and a Smith predictor's
-    // hidden plant modes), never of a transfer function's denominator
+    // hidden plant modes), never of a transfer function's denominator; every root whole, the imaginary
+    // axis in view (seigyo-plot's root map)
     let poles: Vec<(f64, f64)> = d.analysis.roots.iter().map(|z| (z.re, z.im)).collect();
     let title = if d.method.name() == "cdm" {
         "Roots of P(s) = Ac·Ap + Bc·Bp (closed loop)"
@@ -798,26 +929,13 @@ fn figures(
         "Closed-loop characteristic roots"
     };
     let mut rf = seigyo_plot::pzmap_figure(title, &poles, &[]);
-    // the imaginary axis always in view
-    let (lo, hi) = poles
-        .iter()
-        .fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let pad = 0.08 * (hi - lo).max(1e-9);
-    rf.panels[0].x_range = Some((lo - pad, hi + pad));
-    // both roots of each conjugate pair in view
-    let im = poles.iter().fold(0.0f64, |m, p| m.max(p.1.abs()));
-    let im = if im > 0.0 {
-        im
-    } else {
-        0.5 * (hi - lo).max(1e-9)
-    };
-    rf.panels[0].y_range = Some((-1.1 * im, 1.1 * im));
+    rf.panels[0].lines[0].label = "roots".into();
     rf.size = (640, 560);
     Ok(Figures {
         diagram,
-        step: render(&sf)?,
-        bode: render(&bf)?,
-        roots: render(&rf)?,
+        step: sf,
+        bode: bf,
+        roots: rf,
     })
 }
 

@@ -390,7 +390,7 @@ fn body_error(path: &str, inner: &serde_json::Error) -> ApiError {
                     .replace('`', "");
                 format!("{w} is required, not {got}")
             } else {
-                msg.clone()
+                crate::model::serde_words(&msg).unwrap_or_else(|| msg.clone())
             };
             let what = match entry {
                 Some(n) => format!("entry {}: {what}", n + 1),

@@ -206,6 +206,50 @@ impl Default for SmithDoc {
     }
 }
 
+/// The reader's sentences that name no type in words (`invalid length 1, expected an array of length 2`,
+/// ``missing field `value` ``, ``unknown field `x`, expected one of `a`, `b` ``, `... expected struct Doc`)
+/// in words, without backticks; `None` for any other (those are worded where they are read).
+pub(crate) fn serde_words(msg: &str) -> Option<String> {
+    if let Some(r) = msg.strip_prefix("invalid length ") {
+        let (got, exp) = r.split_once(", expected ")?;
+        let want = exp
+            .strip_prefix("an array of length ")
+            .or_else(|| exp.strip_prefix("a tuple of size "))
+            .map_or(exp.replace('`', ""), |n| format!("{n} entries"));
+        return Some(format!("{want} are required, not {got}"));
+    }
+    if let Some(r) = msg.strip_prefix("missing field `") {
+        return Some(format!(
+            "\u{201c}{}\u{201d} is required",
+            r.split('`').next()?
+        ));
+    }
+    if let Some(r) = msg.strip_prefix("unknown field `") {
+        let (name, rest) = r.split_once('`')?;
+        let known = rest
+            .split_once("expected one of ")
+            .map_or_else(String::new, |(_, k)| {
+                format!(" (known: {})", k.replace('`', ""))
+            });
+        return Some(format!("unknown field \u{201c}{name}\u{201d}{known}"));
+    }
+    if let Some((got, what)) = msg
+        .strip_prefix("invalid type: ")
+        .and_then(|r| r.split_once(", expected struct "))
+    {
+        let got = got
+            .replace("integer ", "")
+            .replace("floating point ", "")
+            .replace('`', "");
+        let what = match what.trim() {
+            "Doc" => "a design document (an object)".to_string(),
+            w => format!("an object ({w})"),
+        };
+        return Some(format!("{what} is required, not {got}"));
+    }
+    None
+}
+
 /// A mistake in one field, shown next to it.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct FieldError {

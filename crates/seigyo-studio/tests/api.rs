@@ -58,13 +58,41 @@ fn seed_003_design_save_list_export() {
         "infinite GM is null"
     );
     assert!((ev["metrics"]["tau"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    // the figures as data (the page draws them): panels of lines with as many x as y values
     for f in ["diagram", "step", "bode", "roots"] {
-        let svg = ev["figures"][f].as_str().unwrap();
-        assert!(
-            svg.contains("<svg width=\"100%\"") && !svg.contains("NaN"),
-            "{f}"
-        );
+        let fig = &ev["figures"][f];
+        let panels = fig["panels"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{f}: {fig}"));
+        assert!(!panels.is_empty(), "{f}");
+        for p in panels {
+            for l in p["lines"].as_array().unwrap() {
+                assert_eq!(
+                    l["x"].as_array().unwrap().len(),
+                    l["y"].as_array().unwrap().len()
+                );
+            }
+        }
     }
+    // the step panels each span their response (1.5 x the later of settling 1.94 s and the peak at
+    // 2.44 s), not the slowest root's horizon
+    let xr = floats(&ev["figures"]["step"]["panels"][0]["x_range"]);
+    let ts = ev["metrics"]["settling_time"].as_f64().unwrap();
+    let tp = ev["metrics"]["peak_time"].as_f64().unwrap();
+    assert!((xr[1] - 1.5 * ts.max(tp)).abs() < 1e-4, "{xr:?} {ts} {tp}");
+    assert_eq!(ev["metrics"]["margins_meaningful"], true);
+    // seed 003's structure (3 unknowns for 4 conditions): tau follows from gamma_1, gamma_2, a result
+    let tau = ev["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["key"] == "cdm.tau")
+        .unwrap();
+    assert_eq!(tau["kind"], "result", "{tau}");
+    assert!(
+        tau["note"].as_str().unwrap().contains("3 unknowns"),
+        "{tau}"
+    );
     let keys: Vec<&str> = ev["parameters"]
         .as_array()
         .unwrap()
@@ -252,7 +280,7 @@ fn pid_pole_placement_and_smith_agree_with_the_core() {
     // the dead time keeps the characteristic equation a quasi-polynomial: the diagram is the Padé
     // model's, and a note says so
     assert!(
-        ev["figures"]["diagram"]
+        ev["figures"]["diagram"]["title"]
             .as_str()
             .unwrap()
             .contains("Padé [2/2] model of the loop")
@@ -262,6 +290,25 @@ fn pid_pole_placement_and_smith_agree_with_the_core() {
     pp["pole_placement"]["pole_hz"] = json!(70.0);
     let ev = c.send("POST", "/api/evaluate", &json!({"doc": pp})).json();
     assert_eq!(ev["metrics"]["stable"], false);
+    // its margins are no stability margins: the core says so, a note too
+    assert_eq!(ev["metrics"]["margins_meaningful"], false);
+    assert!(
+        ev["notes"].to_string().contains("not stability margins"),
+        "{}",
+        ev["notes"]
+    );
+    // 80 Hz: tau_d < 0, the core's note on the unstable controller (issue 18 item 7)
+    pp["pole_placement"]["pole_hz"] = json!(80.0);
+    pp["pole_placement"]["filter_hz"] = json!(0.0);
+    let ev = c.send("POST", "/api/evaluate", &json!({"doc": pp})).json();
+    assert!(ev["metrics"]["design"]["tau_d"].as_f64().unwrap() < 0.0);
+    assert!(
+        ev["notes"]
+            .to_string()
+            .contains("derivative-filter constant tau_d"),
+        "{}",
+        ev["notes"]
+    );
     // Smith predictor: calculation optimize puts the IMC PI of the model (T = 1: kp = 1/lambda,
     // ki = 1/lambda for exp(-s)/(s+1))
     let mut sm = doc.clone();
@@ -829,6 +876,95 @@ fn cdm_verdict_and_roots_are_the_characteristic_polynomials() {
         "Vieta: the roots sum to -a2/a3 = -5: {ch}"
     );
     assert!(roots.iter().all(|r| r[0].as_f64().unwrap() < 0.0), "{ch}");
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 18 item 7: the messages of the design screen. A CDM target that cannot be met is named beside
+/// its field (a gamma list of the wrong length: `cdm.gamma`; a fixed tau with fixed gammas on seed 003's
+/// structure: `cdm.tau_range`), with the core's sentence; a generic card's bad value is named beside its
+/// key in words (no `expected f64`); a Smith predictor's delay margin is the loop's (2.3485 s next to
+/// PM 68.2 deg for `e^{-s}/(s + 1)` with the PI `(s + 1)/s`, the core's test has its independent truth).
+#[test]
+fn messages_name_their_fields_in_words() {
+    let (running, c, dir) = studio(Duration::from_secs(30));
+    let doc = c.get("/api/default").json();
+    let error = |a: &common::Answer| -> (Vec<String>, String) {
+        let j = a.json();
+        let f = j["error"]["fields"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["field"].as_str().unwrap().to_string())
+            .collect();
+        (f, j["error"]["message"].as_str().unwrap_or("").to_string())
+    };
+    let mut d = doc.clone();
+    d["cdm"]["gamma"] = json!([2.5, 2.0, 2.0]);
+    let a = c.send("POST", "/api/optimize", &json!({"doc": d}));
+    assert_eq!(a.status, 400, "{}", a.body);
+    let (f, m) = error(&a);
+    assert_eq!(f, ["cdm.gamma"], "{m}");
+    assert!(m.contains("give 2 stability indices"), "{m}");
+    let mut d = doc.clone();
+    d["cdm"]["tau_range"] = json!([1.5, 1.5]);
+    let a = c.send("POST", "/api/optimize", &json!({"doc": d}));
+    let (f, m) = error(&a);
+    assert_eq!(f, ["cdm.tau_range"], "{m}");
+    assert!(
+        m.contains("3 unknowns") && m.contains("raise deg Ac/Bc"),
+        "{m}"
+    );
+    // the request reader's sentences in words: a range of one entry, a change without its value
+    let mut d = doc.clone();
+    d["cdm"]["tau_range"] = json!([1.0]);
+    let (f, m) = error(&c.send("POST", "/api/evaluate", &json!({"doc": d})));
+    assert_eq!(f, ["cdm.tau_range"], "{m}");
+    assert!(
+        m.contains("2 entries are required, not 1") && !m.contains("invalid length"),
+        "{m}"
+    );
+    let (f, m) = error(&c.send(
+        "POST",
+        "/api/evaluate",
+        &json!({"doc": doc, "set": {"key": "cdm.tau"}}),
+    ));
+    assert_eq!(f, ["set"], "{m}");
+    assert!(m.contains("is required") && !m.contains('`'), "{m}");
+    // a generic card (lead-lag): a text where a number goes, an unknown key
+    let mut d = doc.clone();
+    d["method"] = json!("lead-lag");
+    d["plant"] = json!({"mode": "expr", "expr": "exp(-0.1*s)/(s*(s+1))"});
+    d["params"] = json!({"wc_rad_s": "abc", "pm_deg": 45.0});
+    let a = c.send("POST", "/api/evaluate", &json!({"doc": d}));
+    let (f, m) = error(&a);
+    assert_eq!(f, ["params.wc_rad_s"], "{m}");
+    assert!(
+        !m.contains("expected f64") && !m.contains("invalid type") && m.contains("a number"),
+        "{m}"
+    );
+    d["params"] = json!({"wc_rad_s": 2.0, "pm_deg": 45.0, "bogus": 1.0});
+    let (f, m) = error(&c.send("POST", "/api/evaluate", &json!({"doc": d})));
+    assert_eq!(f, ["params"], "{m}");
+    assert!(
+        m.contains("unknown parameter") && m.contains("wc_rad_s") && !m.contains('`'),
+        "{m}"
+    );
+    // Smith predictor: the delay margin of the loop as it is
+    let mut d = doc.clone();
+    d["method"] = json!("smith");
+    d["plant"] = json!({"mode": "expr", "expr": "exp(-1*s)/(s+1)"});
+    d["smith"] = json!({"model": "", "kp": 1.0, "ki": 1.0, "lambda": 0.5});
+    let ev = c.send("POST", "/api/evaluate", &json!({"doc": d})).json();
+    let m = &ev["metrics"];
+    assert!(
+        (m["phase_margin_deg"].as_f64().unwrap() - 68.185).abs() < 0.01,
+        "{m}"
+    );
+    assert!(
+        (m["delay_margin_s"].as_f64().unwrap() - 2.348451).abs() < 1e-5,
+        "{m}"
+    );
     running.stop();
     let _ = std::fs::remove_dir_all(&dir);
 }

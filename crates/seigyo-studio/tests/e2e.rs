@@ -74,6 +74,10 @@ fn browser_end_to_end() {
         "studio-parameters.png",
         "studio-design.png",
         "studio-results.png",
+        "studio-tuning.png",
+        "studio-dead-time.png",
+        "studio-design-1024.png",
+        "studio-unstable.png",
     ] {
         let bytes = std::fs::read(shots.join(f)).unwrap();
         assert!(bytes.starts_with(b"\x89PNG") && bytes.len() > 20_000, "{f}");
