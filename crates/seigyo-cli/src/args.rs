@@ -714,6 +714,9 @@ pub struct IdentFitArgs {
     /// relative (1/|G|^2) or uniform.
     #[arg(long, value_enum, default_value_t = FitWeighting::Auto)]
     pub weighting: FitWeighting,
+    /// A CSV record's input between samples: linear, or held (zoh: a zero-order hold, a DAC's output).
+    #[arg(long, value_enum, default_value_t = InputHoldArg::Linear)]
+    pub hold: InputHoldArg,
 }
 
 /// Options of `seigyo ident rls`.

@@ -138,6 +138,18 @@ pub struct PlantSpec {
     pub confidence: Option<f64>,
     /// Bounds of the delay search (s), `[lo, hi]`.
     pub delay_bounds_s: Option<[f64; 2]>,
+    /// A time fit's input between samples: `linear` (default) or `zoh` (held, a DAC's output).
+    pub hold: Option<HoldSpec>,
+}
+
+/// `[plant] hold`: how a time fit reads the input between samples.
+#[derive(Debug, Deserialize, Serialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum HoldSpec {
+    /// Linear between samples.
+    Linear,
+    /// Held to the next sample (zero-order hold).
+    Zoh,
 }
 
 /// How the step metrics are defined (conventions.md: `stepinfo`).

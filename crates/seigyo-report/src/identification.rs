@@ -98,6 +98,10 @@ pub fn identify(p: &PlantSpec, dir: &Path, origin: &str) -> Result<Identified, D
     let opts = FitOptions {
         confidence: p.confidence.unwrap_or(0.95),
         delay_bounds_s: p.delay_bounds_s.map(|b| (b[0], b[1])),
+        input_hold: match p.hold {
+            Some(crate::design::HoldSpec::Zoh) => seigyo::ident::fit::InputHold::Zoh,
+            _ => seigyo::ident::fit::InputHold::Linear,
+        },
         ..Default::default()
     };
     // the core says whether a failure is the data's fault (input) or a fit without an answer
@@ -140,6 +144,11 @@ pub fn identify(p: &PlantSpec, dir: &Path, origin: &str) -> Result<Identified, D
         }
         (None, None) => ("time", None, json!({})),
     };
+    if frd.is_some() && p.hold.is_some() {
+        return Err(input(at(
+            "hold is for a time fit (no period_samples or welch_segment): an FRD has no input between samples".into(),
+        )));
+    }
     let fit = match (&frd, &expr) {
         (Some(f), None) => fit_frd(f, form, &opts),
         (None, None) => fit_time(&rec, u, y, form, &opts),

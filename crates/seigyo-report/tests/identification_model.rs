@@ -62,3 +62,49 @@ fn free_form_mistakes_are_named() {
     let e = build("start = { T = 1.0 }").unwrap_err();
     assert!(e.contains("free-form"), "{e}");
 }
+
+/// `hold = "zoh"`: a record of `2 e^{-0.13 s}/(0.4 s + 1)` under a held input (closed form between the
+/// 0.05 s samples, the delay not a multiple of them) is fitted with the input held: K, tau, T to 1e-6.
+#[test]
+fn held_input_record() {
+    let (k, tau, tt, ts, n) = (2.0, 0.13, 0.4, 0.05, 160usize);
+    let t: Vec<f64> = (0..n).map(|i| ts * i as f64).collect();
+    let u: Vec<f64> = (0..n)
+        .map(|i| [0.0, 1.0, -0.5, 0.7][(i / 12) % 4])
+        .collect();
+    let a = (-ts / tt).exp();
+    let mut y0s = vec![0.0; n];
+    for i in 1..n {
+        y0s[i] = a * y0s[i - 1] + k * (1.0 - a) * u[i - 1];
+    }
+    let y0 = |x: f64| {
+        if x <= 0.0 {
+            return 0.0;
+        }
+        let j = ((x / ts).floor() as usize).min(n - 1);
+        let e = (-(x - t[j]) / tt).exp();
+        e * y0s[j] + k * (1.0 - e) * u[j]
+    };
+    let mut csv = String::from("t,u,y\n");
+    for i in 0..n {
+        csv.push_str(&format!("{:e},{:e},{:e}\n", t[i], u[i], y0(t[i] - tau)));
+    }
+    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("held_fopdt.csv");
+    std::fs::write(&path, csv).unwrap();
+    let text = format!(
+        "[plant]\ndata = \"{}\"\ninput = \"u\"\noutput = \"y\"\nform = \"fopdt\"\nhold = \"zoh\"\n",
+        path.display()
+    );
+    let r = seigyo_report::design::build(&text, "held.toml")
+        .unwrap()
+        .results;
+    let p = params(&r);
+    for (i, v) in [k, tau, tt].iter().enumerate() {
+        assert!((p[i].1 - v).abs() <= 1e-6 * v, "{p:?}");
+    }
+    let bad = text.replace("hold = \"zoh\"", "hold = \"zero\"");
+    let e = seigyo_report::design::build(&bad, "held.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("hold") || e.contains("zero"), "{e}");
+}

@@ -858,3 +858,68 @@ fn random_rational_with_delay_recovered() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     assert!(misses.len() <= 3, "{}", misses.join("\n"));
 }
+
+/// Zero-order-hold data (what a DAC drives): the FOPDT `K e^{-tau s}/(T s + 1)` under a held random
+/// input, with a delay that is not a multiple of the 0.05 s sample time, computed in closed form (between
+/// samples `y0(t) = e^{-(t - t_k)/T} y0(t_k) + K (1 - e^{-(t - t_k)/T}) u_k`, then shifted by tau): the
+/// simulator's held input reproduces it to 1e-9, the fit with `InputHold::Zoh` recovers the parameters to
+/// 1e-6, and the linear-between-samples reading of the same data is biased by more than 1e-3 in tau (the
+/// option matters).
+#[test]
+fn zoh_input_fit() {
+    use seigyo::ident::fit::InputHold;
+    let (k, tau, tt) = (1.5, 0.137, 0.4);
+    let ts = 0.05;
+    let n = 200;
+    let t: Vec<f64> = (0..n).map(|i| ts * i as f64).collect();
+    let mut rng = Rng(99);
+    let mut u = vec![0.0; n];
+    for i in 1..n {
+        u[i] = if i % 8 == 0 {
+            rng.uniform() * 2.0 - 1.0
+        } else {
+            u[i - 1]
+        };
+    }
+    // y0 at the sample times, then at any time
+    let mut y0s = vec![0.0; n];
+    for i in 1..n {
+        let a = (-ts / tt).exp();
+        y0s[i] = a * y0s[i - 1] + k * (1.0 - a) * u[i - 1];
+    }
+    let y0 = |x: f64| -> f64 {
+        if x <= 0.0 {
+            return 0.0;
+        }
+        let j = ((x / ts).floor() as usize).min(n - 1);
+        let d = x - t[j];
+        let a = (-d / tt).exp();
+        a * y0s[j] + k * (1.0 - a) * u[j]
+    };
+    // the simulator's held input
+    let g: Tf = format!("{k}/({tt}*s+1)").parse().unwrap();
+    let r =
+        seigyo::time::simulate(&g, &seigyo::time::Input::Held { t: &t, u: &u }, &t, None).unwrap();
+    let worst = (0..n)
+        .map(|i| (r.y[i] - y0(t[i])).abs())
+        .fold(0.0f64, f64::max);
+    assert!(worst < 1e-9, "held input: {worst:e}");
+    let y: Vec<f64> = t.iter().map(|&x| y0(x - tau)).collect();
+    let rec = Record::new(t.clone(), vec!["u".into(), "y".into()], vec![u.clone(), y]).unwrap();
+    let zoh = FitOptions {
+        input_hold: InputHold::Zoh,
+        ..Default::default()
+    };
+    let f = fit_time(&rec, "u", "y", Form::Fopdt, &zoh).unwrap();
+    assert_params(&f, &[("k", k), ("tau_s", tau), ("t1_s", tt)], 1e-6);
+    assert!(f.notes[0].contains("zero-order hold"), "{:?}", f.notes);
+    let m = ParamExpr::parse("K*exp(-L*s)/(T*s+1)").unwrap();
+    let f = fit_time_expr(&rec, "u", "y", &m, &zoh).unwrap();
+    assert_params(&f, &[("K", k), ("L", tau), ("T", tt)], 1e-6);
+    let lin = fit_time(&rec, "u", "y", Form::Fopdt, &FitOptions::default()).unwrap();
+    let dt = (value(&lin, "tau_s") - tau).abs();
+    assert!(
+        dt > 1e-3,
+        "linear reading of held data: tau off by only {dt:e}"
+    );
+}

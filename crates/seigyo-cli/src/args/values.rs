@@ -252,3 +252,14 @@ value_enum! {
         Uniform = "uniform",
     }
 }
+
+value_enum! {
+    /// How a time-domain fit reads the input between samples.
+    InputHoldArg {
+        /// Linear between samples (a sampled smooth signal).
+        Linear = "linear",
+        /// Held to the next sample (a zero-order hold, what a DAC drives).
+        Zoh = "zoh",
+    }
+}
+into_core!(InputHoldArg => seigyo::ident::fit::InputHold { Linear => Linear, Zoh => Zoh });

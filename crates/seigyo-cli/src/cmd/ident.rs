@@ -423,6 +423,7 @@ pub(super) fn fit_cmd(a: &crate::args::IdentFitArgs) -> Out {
             FitWeighting::Relative => Weighting::Relative,
             FitWeighting::Uniform => Weighting::Uniform,
         },
+        input_hold: a.hold.into(),
         ..Default::default()
     };
     let is_json = a
@@ -430,9 +431,13 @@ pub(super) fn fit_cmd(a: &crate::args::IdentFitArgs) -> Out {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
     let (fit, source) = if is_json {
-        if a.input.is_some() || a.output.is_some() || a.time_column.is_some() {
+        if a.input.is_some()
+            || a.output.is_some()
+            || a.time_column.is_some()
+            || a.hold != crate::args::InputHoldArg::Linear
+        {
             return Err(usage(
-                "an FRD (JSON) has no columns: --input, --output and --time-column are for a CSV record"
+                "an FRD (JSON) has no columns: --input, --output, --time-column and --hold are for a CSV record"
                     .into(),
             ));
         }

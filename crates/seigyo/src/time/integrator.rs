@@ -327,7 +327,7 @@ pub(super) fn simulate_core(
     let nbp = bps.len();
     let mut hard: Vec<f64> = bps;
     hard.push(horizon);
-    if let Input::Samples { t, .. } = input {
+    if let Input::Samples { t, .. } | Input::Held { t, .. } = input {
         hard.extend(t.iter().cloned().filter(|x| *x > 0.0 && *x < horizon));
     }
     hard.sort_by(f64::total_cmp);

@@ -19,6 +19,15 @@ pub enum Input<'a> {
         /// Values.
         u: &'a [f64],
     },
+    /// Samples `(t_k, u_k)` held from each time to the next (a zero-order hold, what a DAC outputs), held at
+    /// the last value, zero before the first time. The jumps are simulated exactly (the sample times are
+    /// nodes of the integrator, with left and right limits).
+    Held {
+        /// Increasing times (s).
+        t: &'a [f64],
+        /// Values.
+        u: &'a [f64],
+    },
 }
 
 impl Input<'_> {
@@ -42,6 +51,17 @@ impl Input<'_> {
                 }
                 let (t0, t1) = (ts[k - 1], ts[k]);
                 u[k - 1] + (u[k] - u[k - 1]) * (t - t0) / (t1 - t0)
+            }
+            Input::Held { t: ts, u } => {
+                if ts.is_empty() || t < ts[0] || (t == ts[0] && left) {
+                    return 0.0;
+                }
+                let k = if left {
+                    ts.partition_point(|&x| x < t)
+                } else {
+                    ts.partition_point(|&x| x <= t)
+                };
+                u[k.clamp(1, ts.len()) - 1]
             }
         }
     }

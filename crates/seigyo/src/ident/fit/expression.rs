@@ -27,8 +27,8 @@
 use serde::Serialize;
 
 use super::{
-    FitOptions, Fitted, FittedForm, Lm, ModelFit, TIME_FIT_NOTE, TimeData, Weighting, check_frd,
-    check_options, finish, levenberg_marquardt, phase_slope_delay, shifted_response, weight_notes,
+    FitOptions, Fitted, FittedForm, Lm, ModelFit, TimeData, Weighting, check_frd, check_options,
+    finish, levenberg_marquardt, phase_slope_delay, shifted_response, time_fit_note, weight_notes,
     weights,
 };
 use crate::error::{Error, Result};
@@ -546,7 +546,7 @@ fn bound_notes(
 }
 
 /// Fits a parametric expression to a time-domain record by the output-error method of
-/// [`super::fit_time`] (the input linear between samples, a fitted output offset `y_offset` as the last
+/// [`super::fit_time`] (the input linear between samples or held, [`super::InputHold`]; a fitted output offset `y_offset` as the last
 /// parameter). A model whose delays are one input–output delay is simulated without it and shifted
 /// exactly; other delays (inside a `feedback`, several branches) are simulated by the exact-delay engine.
 pub fn fit_time_expr(
@@ -572,9 +572,9 @@ pub fn fit_time_expr(
         match g.as_rational_delay() {
             Some((num, den, tau)) => {
                 let r = Tf::rational(num.clone(), den.clone())?;
-                shifted_response(&r, tau, ts, du, th[np], out)
+                shifted_response(&r, (tau, opts.input_hold), ts, du, th[np], out)
             }
-            None => shifted_response(&g, 0.0, ts, du, th[np], out),
+            None => shifted_response(&g, (0.0, opts.input_hold), ts, du, th[np], out),
         }
     };
     let f = |th: &[f64], r: &mut [f64]| -> Result<()> {
@@ -655,7 +655,7 @@ pub fn fit_time_expr(
         )));
     };
     let best = refine(&f, &th0, &typ, &lo, &hi, n, opts.max_iterations)?;
-    let mut notes = vec![TIME_FIT_NOTE.to_string()];
+    let mut notes = vec![time_fit_note(opts.input_hold)];
     for i in 0..np {
         if model.roles[i] == Role::Delay {
             td.delay_note(best.th[i], opts, &mut notes);

@@ -248,6 +248,18 @@ pub enum Weighting {
     Relative,
 }
 
+/// How a time-domain fit reads the input between its samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InputHold {
+    /// Linear between samples (a sampled smooth signal).
+    #[default]
+    Linear,
+    /// Held from each sample to the next: a zero-order hold, what a DAC puts out (the jumps simulated
+    /// exactly).
+    Zoh,
+}
+
 /// Options of [`fit_frd`], [`fit_time`] and [`select_order`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FitOptions {
@@ -260,6 +272,8 @@ pub struct FitOptions {
     pub weighting: Weighting,
     /// Confidence level of the intervals, in (0, 1). Default 0.95.
     pub confidence: f64,
+    /// Time-domain fits: the input between samples. Default linear.
+    pub input_hold: InputHold,
 }
 
 impl Default for FitOptions {
@@ -269,6 +283,7 @@ impl Default for FitOptions {
             delay_bounds_s: None,
             weighting: Weighting::Auto,
             confidence: 0.95,
+            input_hold: InputHold::Linear,
         }
     }
 }
@@ -1772,7 +1787,7 @@ pub fn select_order(
 
 /// Fits `form` to the response of `output` to `input` in `rec` by output error: the model is simulated
 /// exactly ([`crate::time::simulate`], the delay as an exact shift of the rational part's response) with
-/// the input **linear between samples** (`Input::Samples`). The record is taken to start at rest: the
+/// the input **linear between samples** (`Input::Samples`) or **held** ([`InputHold::Zoh`], `Input::Held`). The record is taken to start at rest: the
 /// input is used relative to its first sample and the output gets a fitted offset `y_offset` (the last
 /// parameter). Initial guess: a step-response reading (gain from the final tenth, Smith's 28.3 %/63.2 %
 /// times, `T = 1.5 (t63 - t28)`, `tau = t63 - T`, from the first input change), then a coarse scan;
@@ -1804,7 +1819,7 @@ pub fn fit_time(
             rat[i] = 0.0;
         }
         let g = build_tf(form, &rat)?;
-        shifted_response(&g, tau, ts, du, phys[nf], out)
+        shifted_response(&g, (tau, opts.input_hold), ts, du, phys[nf], out)
     };
     let (k0, tau0, tc, y0) = (td.k0, td.tau0, td.tc, td.y0);
     let (dlo, dhi) = (td.dlo, td.dhi);
@@ -1857,7 +1872,7 @@ pub fn fit_time(
             }
         }
     }
-    let mut notes = vec![TIME_FIT_NOTE.to_string()];
+    let mut notes = vec![time_fit_note(opts.input_hold)];
     let best = td.refine(&model_out, &th0, &lo, &hi, opts.max_iterations)?;
     if let Some(i) = form.delay_index() {
         td.delay_note(best.th[i] * scale[i], opts, &mut notes);
@@ -1875,19 +1890,32 @@ pub fn fit_time(
 }
 
 /// The first note of every time-domain fit.
-const TIME_FIT_NOTE: &str = "time fit: the input is linear between samples; u and y relative to the record's start (y_offset fitted)";
+fn time_fit_note(hold: InputHold) -> String {
+    format!(
+        "time fit: the input is {} between samples; u and y relative to the record's start (y_offset fitted)",
+        match hold {
+            InputHold::Linear => "linear",
+            InputHold::Zoh => "held (zero-order hold)",
+        }
+    )
+}
 
 /// `out_i = offset + y_g(t_i - tau)`: the response of the rational (or delayed) `g` to the input `du`
-/// (linear between the samples `ts`), shifted by the delay `tau` exactly (the dense output between steps).
+/// (linear between the samples `ts` or held), shifted by the delay `tau` exactly (the dense output between
+/// steps).
 fn shifted_response(
     g: &Tf,
-    tau: f64,
+    (tau, hold): (f64, InputHold),
     ts: &[f64],
     du: &[f64],
     offset: f64,
     out: &mut [f64],
 ) -> Result<()> {
-    let r = simulate(g, &Input::Samples { t: ts, u: du }, ts, None)?;
+    let input = match hold {
+        InputHold::Linear => Input::Samples { t: ts, u: du },
+        InputHold::Zoh => Input::Held { t: ts, u: du },
+    };
+    let r = simulate(g, &input, ts, None)?;
     for (o, &t) in out.iter_mut().zip(ts) {
         let tt = t - tau;
         *o = offset + if tt <= 0.0 { 0.0 } else { r.eval(tt) };
