@@ -505,3 +505,42 @@ fn chirp_and_step() {
     );
     assert!((s.crest_factor - 2f64.sqrt()).abs() < 1e-12);
 }
+
+/// The Welch std with overlapping segments counts them as `n_eff` independent averages (Welch 1967): over
+/// 200 seeded records of white noise through an FIR (no leakage) with output noise, the empirical rms error
+/// `sqrt(E|H1 - H|^2)` over the lines is the reported std to within 6 % at 0, 50 and 75 % Hann overlap
+/// (counting the segments as independent would report 75 % overlap's std 28 % too small: n_d/n_eff = 1.9).
+#[test]
+fn welch_std_with_overlap_matches_monte_carlo() {
+    let (b, a, fs) = (vec![0.5, 0.3, 0.1], 0.0, 1000.0);
+    for overlap in [0.0, 0.5, 0.75] {
+        let opts = WelchOptions {
+            segment_samples: 128,
+            overlap,
+            window: Window::Hann,
+        };
+        let (mut err2, mut rep2, mut count) = (0.0, 0.0, 0usize);
+        let mut n_eff_note = String::new();
+        for trial in 0..200u64 {
+            let (u, y) = discrete(&b, a, 1 << 13, 1000 + trial);
+            let mut rng = Gauss(7000 + trial);
+            let yn: Vec<f64> = y.iter().map(|v| v + 0.5 * rng.next()).collect();
+            let f = welch_frd(&record(u, yn, fs), "u", "y", &opts).unwrap();
+            let sd = f.std_dev.as_ref().unwrap();
+            for ((w, z), s) in f.freq_rad_s.iter().zip(&f.response).zip(sd) {
+                err2 += (z - discrete_response(&b, a, *w, fs)).norm_sqr();
+                rep2 += s * s;
+                count += 1;
+            }
+            n_eff_note = f.notes[0].clone();
+        }
+        let ratio = (err2 / rep2).sqrt();
+        println!(
+            "overlap {overlap}: empirical/reported std {ratio:.4} ({count} line estimates); {n_eff_note}"
+        );
+        assert!(
+            (ratio - 1.0).abs() < 0.06,
+            "overlap {overlap}: ratio {ratio}"
+        );
+    }
+}

@@ -410,9 +410,10 @@ impl Default for WelchOptions {
 /// `H1 = S_uy / S_uu` at `k fs / segment_samples`, `1 <= k < segment/2`, coherence
 /// `gamma^2 = |S_uy|^2 / (S_uu S_yy)`. The standard deviation is Bendat & Piersol's eq. 9.90,
 /// `sigma(|H|) / |H| = sqrt(1 - gamma^2) / (|gamma| sqrt(2 n_d))`, for the complex value (magnitude and
-/// phase errors alike, eq. 9.91): `sqrt(E|H^ - H|^2) = |H| sqrt(1 - gamma^2) / (|gamma| sqrt(n_d))`. The
-/// formula assumes independent segments: with overlap it underestimates a little (noted). Leakage bias
-/// (a response longer than a segment) is not in it.
+/// phase errors alike, eq. 9.91): `sqrt(E|H^ - H|^2) = |H| sqrt(1 - gamma^2) / (|gamma| sqrt(n_eff))`, with
+/// overlapping segments counted as `n_eff = n_d / (1 + 2 sum_j (1 - j/n_d) rho_j^2)` independent ones
+/// (`rho_j` the window's correlation at a lag of `j` steps; Welch 1967, eq. 16): 50 % Hann gives
+/// `n_eff ~ n_d/1.06`, 75 % Hann `n_d/1.92`. Leakage bias (a response longer than a segment) is not in it.
 pub fn welch_frd(rec: &Record, input: &str, output: &str, opts: &WelchOptions) -> Result<Frd> {
     let (u, y, fs) = signals(rec, input, output)?;
     let seg = opts.segment_samples;
@@ -460,6 +461,21 @@ pub fn welch_frd(rec: &Record, input: &str, output: &str, opts: &WelchOptions) -
             suy[k] += bu[k].conj() * by[k];
         }
     }
+    // the effective number of independent averages (Welch, IEEE Trans. AU-15, 1967, eq. 16; Percival &
+    // Walden, Spectral Analysis for Physical Applications, 1993, eq. 292b): overlapping windowed segments
+    // are correlated by rho_j = sum_i w_i w_{i + j step} / sum_i w_i^2, and
+    // n_eff = n_d / (1 + 2 sum_{j >= 1} (1 - j/n_d) rho_j^2)
+    let w2: f64 = win.iter().map(|x| x * x).sum();
+    let mut infl = 1.0;
+    for j in 1..nd {
+        let lag = j * step;
+        if lag >= seg {
+            break;
+        }
+        let rho = (0..seg - lag).map(|i| win[i] * win[i + lag]).sum::<f64>() / w2;
+        infl += 2.0 * (1.0 - j as f64 / nd as f64) * rho * rho;
+    }
+    let n_eff = nd as f64 / infl;
     let top = suu.iter().copied().fold(0.0f64, f64::max);
     let mut freq = Vec::with_capacity(kmax);
     let mut resp = Vec::with_capacity(kmax);
@@ -480,9 +496,7 @@ pub fn welch_frd(rec: &Record, input: &str, output: &str, opts: &WelchOptions) -
         freq.push(2.0 * PI * k as f64 * fs / seg as f64);
         resp.push(hk);
         coh.push(g2);
-        std.push(
-            hk.norm() * ((1.0 - g2).max(0.0) / (g2.max(f64::MIN_POSITIVE) * nd as f64)).sqrt(),
-        );
+        std.push(hk.norm() * ((1.0 - g2).max(0.0) / (g2.max(f64::MIN_POSITIVE) * n_eff)).sqrt());
     }
     if freq.is_empty() {
         return Err(Error::InvalidInput(format!(
@@ -491,7 +505,8 @@ pub fn welch_frd(rec: &Record, input: &str, output: &str, opts: &WelchOptions) -
     }
     let mut notes = vec![format!(
         "Welch H1: {nd} segment(s) of {seg} samples at {fs} Hz, overlap {}, {} window (periodic), each \
-         segment's mean removed; std from Bendat & Piersol eq. 9.90 (complex: sqrt(1-g2)/(|g| sqrt(n_d)))",
+         segment's mean removed; std from Bendat & Piersol eq. 9.90 (complex: sqrt(1-g2)/(|g| sqrt(n_eff))) with \
+         the effective number of averages n_eff = {n_eff:.3} (Welch 1967: the segments' overlap correlation)",
         opts.overlap,
         match opts.window {
             Window::Rect => "rectangular",
@@ -500,11 +515,6 @@ pub fn welch_frd(rec: &Record, input: &str, output: &str, opts: &WelchOptions) -
             Window::Blackman => "Blackman",
         }
     )];
-    if opts.overlap > 0.0 {
-        notes.push(
-            "overlapping segments are not independent: the std is somewhat optimistic".into(),
-        );
-    }
     if dropped > 0 {
         notes.push(format!("{dropped} frequencies without input power dropped"));
     }
