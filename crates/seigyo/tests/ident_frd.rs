@@ -463,9 +463,25 @@ fn prbs_is_maximum_length() {
         }
     }
     for order in 13..=20u32 {
-        // Balance of a maximum-length sequence: 2^(n-1) ones.
-        let ones = mls_bits(order).unwrap().iter().filter(|&&x| x).count();
-        assert_eq!(ones, 1 << (order - 1), "order {order}");
+        // The window property, equivalent to maximum length (Golomb, Shift Register Sequences, 1967, ch.
+        // III): every nonzero n-bit word appears exactly once among the 2^n - 1 cyclic windows of n bits.
+        let b = mls_bits(order).unwrap();
+        let l = (1usize << order) - 1;
+        assert_eq!(b.len(), l);
+        let mut seen = vec![false; l + 1];
+        let mask = l; // n ones
+        let mut word = 0usize;
+        for &x in b.iter().take(order as usize - 1) {
+            word = (word << 1 | usize::from(x)) & mask;
+        }
+        for i in 0..l {
+            word = (word << 1 | usize::from(b[(i + order as usize - 1) % l])) & mask;
+            assert!(
+                word != 0 && !seen[word],
+                "order {order}: word {word:#x} at {i}"
+            );
+            seen[word] = true;
+        }
     }
     assert!(mls_bits(1).is_err() && mls_bits(21).is_err());
     let e = prbs(4, 3, 0.5, 100.0, 2).unwrap();
