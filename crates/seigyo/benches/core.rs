@@ -92,6 +92,23 @@ fn bench_discrete(c: &mut Criterion) {
     });
 }
 
+fn bench_expm(c: &mut Criterion) {
+    // e^A of a dense n x n matrix (norm ~ 3, a few squarings): the plain loops (`expm_small`) against the
+    // path `Matrix::expm` takes (faer's blocked kernels from `EXPM_BLOCKED_MIN` = 24 on): the crossover.
+    for n in [8usize, 16, 24, 32, 64] {
+        let a: Vec<f64> = (0..n * n)
+            .map(|k| (((k * 7919) % 1013) as f64 / 1013.0 - 0.5) * 6.0 / (n as f64).sqrt())
+            .collect();
+        let m = seigyo::linalg::Matrix::from_fn(n, n, |i, j| a[i * n + j]);
+        c.bench_function(&format!("expm_small_{n}"), |b| {
+            b.iter(|| seigyo::linalg::expm_small(black_box(&a), n).unwrap())
+        });
+        c.bench_function(&format!("expm_matrix_{n}"), |b| {
+            b.iter(|| black_box(&m).expm().unwrap())
+        });
+    }
+}
+
 fn bench_pid(c: &mut Criterion) {
     // A classical rule with its loop analysis (`pid::analyze`: margins, reference and disturbance steps with
     // the exact delay on 1000 points, 6 closed-loop roots) on seed 001's plant.
@@ -234,6 +251,7 @@ fn bench_sweep(c: &mut Criterion) {
 
 criterion_group!(
     benches,
+    bench_expm,
     bench_cdm,
     bench,
     bench_time,

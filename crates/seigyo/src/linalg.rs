@@ -251,9 +251,68 @@ pub(crate) fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
     if a.ncols() != n {
         return Err(Error::InvalidInput("expm needs a square matrix".into()));
     }
+    if n >= EXPM_BLOCKED_MIN {
+        return expm_blocked(a);
+    }
     let flat: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
     let e = expm_small(&flat, n)?;
     Ok(Mat::from_fn(n, n, |i, j| e[i * n + j]))
+}
+
+/// From this size on [`expm`] multiplies and solves with faer's blocked kernels (below it the plain loops of
+/// [`expm_small`] are faster: `benches/core.rs`, `expm_*`).
+pub(crate) const EXPM_BLOCKED_MIN: usize = 24;
+
+/// [`expm`] with faer's matrix products and LU: the same [7/7] Padé scaling and squaring as [`expm_small`].
+fn expm_blocked(a: MatRef<'_, f64>) -> Result<Mat<f64>> {
+    use faer::linalg::solvers::Solve;
+    let n = a.nrows();
+    let norm1 = (0..n)
+        .map(|j| (0..n).map(|i| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    if !norm1.is_finite() {
+        return Err(Error::InvalidInput("expm: non-finite matrix".into()));
+    }
+    const THETA7: f64 = 0.95;
+    let s = if norm1 > THETA7 {
+        (norm1 / THETA7).log2().ceil() as i32
+    } else {
+        0
+    };
+    if s > 1000 {
+        return Err(Error::Numerical(
+            "expm: the matrix norm is too large".into(),
+        ));
+    }
+    let scale = 0.5f64.powi(s);
+    let x = Mat::from_fn(n, n, |i, j| a[(i, j)] * scale);
+    let b = [
+        17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0,
+    ];
+    let x2 = &x * &x;
+    let x4 = &x2 * &x2;
+    let x6 = &x4 * &x2;
+    let eye = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
+    let inner = Mat::from_fn(n, n, |i, j| {
+        b[7] * x6[(i, j)] + b[5] * x4[(i, j)] + b[3] * x2[(i, j)] + b[1] * eye(i, j)
+    });
+    let u = &x * &inner;
+    let v = Mat::from_fn(n, n, |i, j| {
+        b[6] * x6[(i, j)] + b[4] * x4[(i, j)] + b[2] * x2[(i, j)] + b[0] * eye(i, j)
+    });
+    let q = &v - &u;
+    let lu = q.partial_piv_lu();
+    let mut r = lu.solve(&v + &u);
+    if r.col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
+        return Err(Error::Numerical("expm: singular Padé denominator".into()));
+    }
+    for _ in 0..s {
+        r = &r * &r;
+    }
+    if r.col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
+        return Err(Error::Numerical("expm overflowed".into()));
+    }
+    Ok(r)
 }
 
 /// `e^A` for a dense matrix given row-major (`n × n`): [7/7] Padé scaling and squaring with plain loops (for

@@ -176,3 +176,84 @@ fn balance_keeps_eigenvalues() {
         assert!((z.re - (k as f64 + 1.0)).abs() < 1e-12 && z.im == 0.0);
     }
 }
+
+/// The blocked path of `expm` (n >= EXPM_BLOCKED_MIN) against closed forms at n = 24..64: a block diagonal of
+/// rotation generators `[[0, -w], [w, 0]]` (e^ = rotations by w), a Jordan block of size n with eigenvalue
+/// l (e^J has `e^l / k!` on its k-th superdiagonal), and agreement with the plain loops of `expm_small` on
+/// random dense matrices (the same algorithm, other rounding) to 1e-12 relative.
+#[test]
+fn expm_blocked_path_closed_forms() {
+    for n in [EXPM_BLOCKED_MIN, 32, 40, 64] {
+        let w: Vec<f64> = (0..n / 2).map(|k| 0.3 + 1.7 * k as f64).collect();
+        let a = Mat::from_fn(n, n, |i, j| {
+            let b = i / 2;
+            if b != j / 2 || 2 * b + 1 >= n {
+                0.0
+            } else if i % 2 == 0 && j % 2 == 1 {
+                -w[b]
+            } else if i % 2 == 1 && j % 2 == 0 {
+                w[b]
+            } else {
+                0.0
+            }
+        });
+        let e = expm(a.as_ref()).unwrap();
+        for b in 0..n / 2 {
+            let (c, s) = (w[b].cos(), w[b].sin());
+            let i = 2 * b;
+            // squarings of a rotation by up to 2^s lose ~s ulps of the angle, relative to max(w)
+            let tol = 1e-14 * w[n / 2 - 1];
+            assert!(
+                (e[(i, i)] - c).abs() < tol && (e[(i + 1, i)] - s).abs() < tol,
+                "n {n} block {b}: {} {} vs {c} {s}",
+                e[(i, i)],
+                e[(i + 1, i)]
+            );
+        }
+        let l = -0.7;
+        let j = Mat::from_fn(n, n, |i, k| {
+            if i == k {
+                l
+            } else if k == i + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let e = expm(j.as_ref()).unwrap();
+        let mut fact = 1.0;
+        for k in 0..n {
+            if k > 0 {
+                fact *= k as f64;
+            }
+            let truth = l.exp() / fact;
+            let got = e[(0, k)];
+            assert!(
+                (got - truth).abs() <= 1e-13 * truth.abs().max(1e-300) + 1e-16,
+                "n {n} superdiagonal {k}: {got:e} vs {truth:e}"
+            );
+        }
+        let mut seed = 99u64 + n as u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let flat: Vec<f64> = (0..n * n)
+            .map(|_| rnd() * 4.0 / (n as f64).sqrt())
+            .collect();
+        let m = Mat::from_fn(n, n, |i, k| flat[i * n + k]);
+        let e1 = expm(m.as_ref()).unwrap();
+        let e2 = expm_small(&flat, n).unwrap();
+        let scale = e2.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        for i in 0..n {
+            for k in 0..n {
+                assert!(
+                    (e1[(i, k)] - e2[i * n + k]).abs() <= 1e-12 * scale,
+                    "n {n} ({i}, {k})"
+                );
+            }
+        }
+    }
+}
