@@ -91,14 +91,23 @@ pub enum Cmd {
         #[command(flatten)]
         range: Range,
     },
-    /// Gain, phase and delay margins of a loop under unity negative feedback (MATLAB `allmargin`).
+    /// Gain, phase and delay margins of a loop under unity negative feedback (MATLAB `allmargin`), of a
+    /// model or of frequency-response data (an FRD file, FILE.json, as `ident frd -o` writes it).
     Margin {
-        /// A loop expression L(s).
+        /// A loop expression L(s), or an FRD file: an argument ending in .json is read as one.
         #[arg(allow_hyphen_values = true)]
         expr: String,
         /// Sample time (s): EXPR is then a discrete-time model in z.
         #[arg(long, allow_hyphen_values = true)]
         ts: Option<f64>,
+        /// A controller C: the margins are those of the loop C*EXPR (for an FRD, C(jw) times the data
+        /// at the measured lines).
+        #[arg(long, allow_hyphen_values = true)]
+        controller: Option<String>,
+        /// FRD only: declare the open loop stable (no right-half-plane poles), so that the Nyquist count
+        /// of the data gives a closed-loop verdict; without it an FRD loop's stability is unknown.
+        #[arg(long)]
+        open_loop_stable: bool,
     },
     /// Sensitivity S = 1/(1+L), complementary sensitivity T = L/(1+L), their peaks Ms, Mt.
     Sensitivity {
@@ -504,11 +513,12 @@ pub enum Cmd {
         action: CdmCmd,
     },
     /// Plot to SVG or PNG: `plot KIND EXPR -o FILE.svg|FILE.png`, KIND one of bode, nyquist, step,
-    /// impulse, pade, pzmap, cdm, sweep, delays, smith.
+    /// impulse, pade, pzmap, cdm, sweep, delays, smith; bode and nyquist also plot an FRD file (FILE.json).
     Plot {
         /// What to draw (sweep and delays read --placement, delays --delays, smith --controller).
         kind: PlotKind,
-        /// The model (a polynomial for cdm).
+        /// The model (a polynomial for cdm); for bode and nyquist an argument ending in .json is an FRD
+        /// file.
         #[arg(allow_hyphen_values = true)]
         expr: String,
         /// Output file: .svg or .png.
@@ -534,6 +544,9 @@ pub enum Cmd {
         /// smith: the primary controller Gc (the model is the plant EXPR).
         #[arg(long, allow_hyphen_values = true)]
         controller: Option<String>,
+        /// bode/nyquist: also draw this model (repeatable), e.g. a fitted one over an FRD.
+        #[arg(long, allow_hyphen_values = true)]
+        compare: Vec<String>,
     },
     /// The design app in the browser (a local server on 127.0.0.1 with an access token;
     /// designs kept in SQLite). Prints the URL to open; stops with Ctrl-C.

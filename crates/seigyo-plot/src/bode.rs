@@ -84,3 +84,90 @@ pub fn bode_figure(title: &str, series: &[BodeSeries], hz: bool, marks: &BodeMar
         size: (900, 700),
     }
 }
+
+/// Measured frequency-response data for [`bode_data_figure`]: magnitude in dB and unwrapped phase in
+/// degrees at each measured line, with an optional band on the magnitude.
+#[derive(Clone, Debug)]
+pub struct BodeData {
+    /// Legend.
+    pub label: String,
+    /// Frequencies (rad/s, or Hz when the figure says so).
+    pub w: Vec<f64>,
+    /// Magnitude (dB).
+    pub mag_db: Vec<f64>,
+    /// Phase (deg).
+    pub phase_deg: Vec<f64>,
+    /// Lower and upper edges of a band on the magnitude (dB), e.g. `|G| -+ std`; a non-finite value (a
+    /// lower edge `|G| - std <= 0`) leaves a gap.
+    pub mag_band_db: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+/// Data with more lines than this are drawn as a line only (dots would merge into one).
+pub(crate) const MAX_DOTS: usize = 300;
+
+/// The lines of measured data in palette colour 0: a thin line through the points and, up to
+/// [`MAX_DOTS`] points, a dot at each.
+pub(crate) fn data_lines(label: &str, x: &[f64], y: &[f64]) -> Vec<Line> {
+    let mut line = Line::new(label, x.to_vec(), y.to_vec());
+    line.color = Some(0);
+    let mut out = vec![line];
+    if x.len() <= MAX_DOTS {
+        let mut dots = Line::new(String::new(), x.to_vec(), y.to_vec()).points(crate::Glyph::Dot);
+        dots.color = Some(0);
+        out.push(dots);
+    }
+    out
+}
+
+/// Bode plot of measured data (an FRD) with models over it: the data as dots joined by a line
+/// (colour 0), the band dashed in the same colour, each model a line in the next colours (the models
+/// are evaluated at frequencies of the caller's choice, usually the data's). Gain crossovers are
+/// marked on both panels as in [`bode_figure`]; a phase crossover is marked on the magnitude panel at
+/// its magnitude (`-GM` in dB), where the gain margin is read, since the data's phase may cross
+/// `-180 + 360 k` degrees for any `k`.
+pub fn bode_data_figure(
+    title: &str,
+    data: &BodeData,
+    models: &[BodeSeries],
+    hz: bool,
+    marks: &BodeMarks,
+) -> Figure {
+    let mut fig = bode_figure(title, models, hz, &BodeMarks::default());
+    let mut mag = data_lines(&data.label, &data.w, &data.mag_db);
+    if let Some((lo, hi)) = &data.mag_band_db {
+        mag.push(Line::new("±1 std", data.w.clone(), hi.clone()).dashed(0));
+        mag.push(Line::new(String::new(), data.w.clone(), lo.clone()).dashed(0));
+    }
+    let phase = data_lines("", &data.w, &data.phase_deg);
+    for (panel, mut lines) in fig.panels.iter_mut().zip([mag, phase]) {
+        for (k, l) in panel.lines.iter_mut().enumerate() {
+            l.color = Some(k + 1);
+        }
+        lines.append(&mut panel.lines);
+        panel.lines = lines;
+    }
+    fig.panels[0].markers = marks
+        .gain_crossovers
+        .iter()
+        .map(|(w, _, l)| Marker {
+            label: l.clone(),
+            x: *w,
+            y: 0.0,
+        })
+        .chain(marks.phase_crossovers.iter().map(|(w, db, l)| Marker {
+            label: l.clone(),
+            x: *w,
+            y: *db,
+        }))
+        .collect();
+    fig.panels[1].markers = marks
+        .gain_crossovers
+        .iter()
+        .map(|(w, ph, l)| Marker {
+            label: l.clone(),
+            x: *w,
+            y: *ph,
+        })
+        .collect();
+    fig
+}

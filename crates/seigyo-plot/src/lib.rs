@@ -19,10 +19,10 @@ mod step;
 mod style;
 mod sweep;
 
-pub use bode::{BodeMarks, BodeSeries, bode_figure};
+pub use bode::{BodeData, BodeMarks, BodeSeries, bode_data_figure, bode_figure};
 pub use cdm::coefficient_diagram_figure;
 pub use figure::{Figure, Glyph, LegendAt, Line, Marker, Panel};
-pub use nyquist::nyquist_figure;
+pub use nyquist::{nyquist_data_figure, nyquist_figure};
 pub use pzmap::pzmap_figure;
 pub use render::{render_png, render_svg};
 pub use step::{stairs, step_figure};

@@ -47,3 +47,24 @@ pub fn nyquist_figure(title: &str, series: &[(String, Vec<f64>, Vec<f64>)]) -> F
         size: (800, 700),
     }
 }
+
+/// Nyquist plot of measured data (an FRD) with models over it: the data at the measured lines
+/// (`w > 0` only: no mirror image is drawn for data) as dots joined by a line in colour 0, each model
+/// as in [`nyquist_figure`] in the next colours, the `-1` point and the unit circle.
+pub fn nyquist_data_figure(
+    title: &str,
+    data: &(String, Vec<f64>, Vec<f64>),
+    models: &[(String, Vec<f64>, Vec<f64>)],
+) -> Figure {
+    let mut fig = nyquist_figure(title, models);
+    let panel = &mut fig.panels[0];
+    for l in panel.lines.iter_mut() {
+        if let Some(c) = l.color.as_mut().filter(|c| **c != usize::MAX) {
+            *c += 1;
+        }
+    }
+    let mut lines = crate::bode::data_lines(&format!("{} (w > 0)", data.0), &data.1, &data.2);
+    lines.append(&mut panel.lines);
+    panel.lines = lines;
+    fig
+}

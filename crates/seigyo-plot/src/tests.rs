@@ -107,3 +107,54 @@ fn legend_matches_series() {
         assert_eq!(svg.matches(&format!("stroke=\"{c}\"")).count(), n, "{c}");
     }
 }
+
+#[test]
+fn data_figures_draw_points_band_and_models() {
+    let w: Vec<f64> = (0..40)
+        .map(|k| 10f64.powf(-1.0 + 2.0 * k as f64 / 39.0))
+        .collect();
+    let mag: Vec<f64> = w.iter().map(|w| -10.0 * (1.0 + w * w).log10()).collect();
+    let ph: Vec<f64> = w.iter().map(|w| -w.atan().to_degrees()).collect();
+    let band = (
+        mag.iter().map(|m| m - 1.0).collect(),
+        mag.iter().map(|m| m + 1.0).collect(),
+    );
+    let data = BodeData {
+        label: "measured".into(),
+        w: w.clone(),
+        mag_db: mag.clone(),
+        phase_deg: ph.clone(),
+        mag_band_db: Some(band),
+    };
+    let model = BodeSeries {
+        label: "model".into(),
+        w: w.clone(),
+        mag_db: mag,
+        phase_deg: ph,
+    };
+    let marks = BodeMarks {
+        gain_crossovers: vec![],
+        phase_crossovers: vec![(3.0, -6.0, "GM 6.0 dB".into())],
+    };
+    let f = bode_data_figure("FRD", &data, &[model], false, &marks);
+    // data line, dots, two band edges, then the model
+    assert_eq!(f.panels[0].lines.len(), 5);
+    assert_eq!(f.panels[0].lines[4].color, Some(1));
+    assert_eq!(f.panels[0].markers.len(), 1);
+    let svg = render_svg(&f).unwrap();
+    for label in ["measured", "model", "±1 std", "GM 6.0 dB"] {
+        assert!(svg.contains(label), "missing {label}");
+    }
+    assert!(svg.matches("<circle").count() >= 2 * w.len());
+    // Nyquist: the data without a mirror image, the model with one, the unit circle
+    let re: Vec<f64> = w.iter().map(|w| 1.0 / (1.0 + w * w)).collect();
+    let im: Vec<f64> = w.iter().map(|w| -w / (1.0 + w * w)).collect();
+    let n = nyquist_data_figure(
+        "FRD",
+        &("measured".into(), re.clone(), im.clone()),
+        &[("model".into(), re, im)],
+    );
+    assert_eq!(n.panels[0].lines.len(), 2 + 2 + 1);
+    assert!(n.panels[0].lines[0].label.contains("measured"));
+    assert!(render_png(&n).is_ok());
+}

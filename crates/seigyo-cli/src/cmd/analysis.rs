@@ -14,8 +14,12 @@ use super::{
 use crate::args::{Algorithm, Range};
 use crate::output::{Failure, Out, Output, internal, unstable, usage};
 
-pub(super) fn margin(e: &str) -> Out {
+pub(super) fn margin(e: &str, controller: Option<&str>) -> Out {
     let g = parse_model(e)?;
+    let g = match controller {
+        Some(c) => parse_model(c)?.mul(&g)?,
+        None => g,
+    };
     let m = freq::margins(&g)?;
     let v = margin_json(&m);
     let mut s = String::new();

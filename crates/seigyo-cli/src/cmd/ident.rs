@@ -6,7 +6,6 @@ use std::path::Path;
 
 use serde_json::{Value, json};
 
-use seigyo::C64;
 use seigyo::ident::data::ReadOptions;
 use seigyo::ident::excite::{self, Excitation, MultisineSpec, Phases, Sweep};
 use seigyo::ident::frd::{PeriodicOptions, WelchOptions, periodic_frd, welch_frd};
@@ -101,8 +100,9 @@ fn harmonics(freqs: &[f64], unit: FreqUnit, fs_hz: f64, n: usize) -> Result<Vec<
         .collect()
 }
 
-/// An FRD as JSON (the core's serialisation: frequencies in rad/s, response as `{re, im}`), with the
-/// magnitude and phase added for reading.
+/// An FRD as JSON: the FRD document format of the core (`"kind": "frd"`, `"format_version": 1`,
+/// frequencies in rad/s, response as `{re, im}`, `std_dev`, `coherence`, `notes`), with `f_hz`, the
+/// magnitude and the phase added for reading (a reader ignores them).
 fn frd_json(frd: &Frd) -> Result<Value, Failure> {
     let mut v = serde_json::to_value(frd).map_err(internal)?;
     let mag: Vec<f64> = frd.response.iter().map(|g| g.norm()).collect();
@@ -113,75 +113,32 @@ fn frd_json(frd: &Frd) -> Result<Value, Failure> {
     Ok(v)
 }
 
-/// Reads an FRD written by `ident frd -o` (or any JSON with `freq_rad_s` and `response` as
-/// `[{re, im}]` or `[[re, im]]`, optionally `std_dev`).
+/// Largest FRD file read (bytes): about a million lines.
+const MAX_FRD_BYTES: u64 = 64 << 20;
+
+/// Reads an FRD file: the FRD document format that `ident frd -o` writes (`"kind": "frd"`,
+/// `freq_rad_s`, `response` as `[{re, im}]`, optional `std_dev`, `coherence`; other keys ignored). The
+/// core parses and validates it (`Frd::read`), naming the field and entry of any problem; this reads
+/// the file, at most 64 MiB.
 pub(super) fn read_frd(path: &Path) -> Result<Frd, Failure> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| usage(format!("cannot read {}: {e}", path.display())))?;
     let bad = |m: String| usage(format!("{}: {m}", path.display()));
-    let v: Value = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
-    let v = v.get("frd").unwrap_or(&v);
-    let nums = |key: &str| -> Result<Option<Vec<f64>>, Failure> {
-        match v.get(key) {
-            None | Some(Value::Null) => Ok(None),
-            Some(Value::Array(a)) => a
-                .iter()
-                .enumerate()
-                .map(|(i, x)| {
-                    x.as_f64()
-                        .ok_or_else(|| bad(format!("{key}[{i}] is not a number")))
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .map(Some),
-            Some(_) => Err(bad(format!("{key} must be an array of numbers"))),
-        }
-    };
-    let w = nums("freq_rad_s")?.ok_or_else(|| bad("no freq_rad_s array".into()))?;
-    let resp = match v.get("response") {
-        Some(Value::Array(a)) => a
-            .iter()
-            .enumerate()
-            .map(|(i, x)| {
-                let (re, im) = match x {
-                    Value::Object(_) => (x.get("re"), x.get("im")),
-                    Value::Array(p) if p.len() == 2 => (p.first(), p.get(1)),
-                    _ => (None, None),
-                };
-                match (re.and_then(Value::as_f64), im.and_then(Value::as_f64)) {
-                    (Some(re), Some(im)) => Ok(C64::new(re, im)),
-                    _ => Err(bad(format!(
-                        "response[{i}] must be {{\"re\": .., \"im\": ..}}"
-                    ))),
-                }
-            })
-            .collect::<Result<Vec<_>, _>>()?,
-        _ => return Err(bad("no response array".into())),
-    };
-    let std_dev = nums("std_dev")?;
-    if resp.len() != w.len() || std_dev.as_ref().is_some_and(|s| s.len() != w.len()) {
+    let size = std::fs::metadata(path)
+        .map_err(|e| usage(format!("cannot read the FRD file {}: {e}", path.display())))?
+        .len();
+    if size > MAX_FRD_BYTES {
         return Err(bad(format!(
-            "freq_rad_s has {} entries, response {}{}",
-            w.len(),
-            resp.len(),
-            std_dev
-                .as_ref()
-                .map(|s| format!(", std_dev {}", s.len()))
-                .unwrap_or_default()
+            "{size} bytes: an FRD file is read up to {MAX_FRD_BYTES} bytes (64 MiB)"
         )));
     }
-    let increasing = w.windows(2).all(|p| p[1] > p[0]);
-    if w.is_empty() || !increasing || w[0].is_nan() || w[0] <= 0.0 {
-        return Err(bad(
-            "freq_rad_s must be positive and strictly increasing".into()
-        ));
-    }
-    Ok(Frd {
-        freq_rad_s: w,
-        response: resp,
-        std_dev,
-        coherence: nums("coherence")?,
-        notes: vec![format!("read from {}", path.display())],
-    })
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| usage(format!("cannot read the FRD file {}: {e}", path.display())))?;
+    let mut de = serde_json::Deserializer::from_str(&text);
+    let frd = Frd::read(&mut de).map_err(|e| {
+        Failure::from(e.context(&format!("{}: not a valid FRD file", path.display())))
+    })?;
+    de.end()
+        .map_err(|e| bad(format!("not a valid FRD file: {e}")))?;
+    Ok(frd)
 }
 
 pub(super) fn frd_cmd(a: &IdentFrdArgs) -> Out {

@@ -7,6 +7,7 @@ mod cdm;
 mod design;
 mod discrete;
 mod export;
+mod frd;
 mod ident;
 mod method;
 mod model;
@@ -43,8 +44,26 @@ pub fn run(cmd: Cmd) -> Out {
             ts: None,
         } => model::bode(&expr, &range),
         Cmd::Nyquist { expr, range } => model::nyquist(&expr, &range),
-        Cmd::Margin { expr, ts: Some(ts) } => discrete::discrete_margin(&expr, ts),
-        Cmd::Margin { expr, ts: None } => analysis::margin(&expr),
+        Cmd::Margin {
+            expr,
+            ts,
+            controller,
+            open_loop_stable,
+        } => match (frd::is_frd_arg(&expr), ts) {
+            (true, Some(_)) => Err(usage(
+                "--ts: an FRD file is continuous-time data (rad/s); margins of sampled data are not supported"
+                    .into(),
+            )),
+            (true, None) => frd::margin(&expr, controller.as_deref(), open_loop_stable),
+            (false, _) if open_loop_stable => Err(usage(
+                "--open-loop-stable is for an FRD file: a model's open-loop poles are known".into(),
+            )),
+            (false, Some(_)) if controller.is_some() => Err(usage(
+                "--controller is not supported with --ts: write the discrete loop C*G as one expression".into(),
+            )),
+            (false, Some(ts)) => discrete::discrete_margin(&expr, ts),
+            (false, None) => analysis::margin(&expr, controller.as_deref()),
+        },
         Cmd::Sensitivity { expr, range } => analysis::sensitivity(&expr, &range),
         Cmd::Routh { poly } => analysis::routh_cmd(&poly),
         Cmd::Step {
@@ -239,6 +258,7 @@ pub fn run(cmd: Cmd) -> Out {
             placement,
             delays,
             controller,
+            compare,
         } => plot::plot_cmd(
             kind,
             &expr,
@@ -247,6 +267,7 @@ pub fn run(cmd: Cmd) -> Out {
             (t_final, settling_band),
             size.as_deref(),
             (placement, &delays, controller.as_deref()),
+            &compare,
         ),
         Cmd::Studio { .. } => Err(usage("studio runs from main".into())),
         Cmd::Design { file, out } => design::run(&file, &out),
@@ -333,8 +354,25 @@ pub fn run(cmd: Cmd) -> Out {
     }
 }
 
+/// A model expression. An argument ending in `.json` names an FRD file, which only `margin` and `plot
+/// bode|nyquist` read: elsewhere it is refused with that said; an argument that is not an expression but
+/// names an existing file says that FRD files end in `.json`.
 fn parse_model(e: &str) -> Result<Tf, Failure> {
-    Ok(expr::parse(e)?)
+    if frd::is_frd_arg(e) {
+        return Err(usage(format!(
+            "\"{e}\" names an FRD file (it ends in .json): frequency-response data are read by `margin`, \
+             `plot bode`, `plot nyquist` and `ident fit`; here a model expression is needed"
+        )));
+    }
+    expr::parse(e).map_err(|err| {
+        if std::path::Path::new(e).is_file() {
+            Failure::from(err.context(&format!(
+                "\"{e}\" is a file but neither an FRD file (those are named *.json) nor an expression"
+            )))
+        } else {
+            Failure::from(err)
+        }
+    })
 }
 
 fn grid(g: &Tf, r: &Range) -> Result<Vec<f64>, Failure> {

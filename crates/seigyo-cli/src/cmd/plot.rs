@@ -18,6 +18,7 @@ pub(super) fn plot_cmd(
     (t_final, band): (Option<f64>, f64),
     size: Option<&str>,
     (placement, delays, controller): (PlacementArg, &str, Option<&str>),
+    compare: &[String],
 ) -> Out {
     use seigyo_plot::{BodeSeries, Marker};
     let ext = out
@@ -44,30 +45,64 @@ pub(super) fn plot_cmd(
         let (lo, hi) = freq::plot_range(g);
         Ok(freq::grid_between(g, lo, hi))
     };
+    if !compare.is_empty() && !matches!(kind, PlotKind::Bode | PlotKind::Nyquist) {
+        return Err(usage(format!(
+            "--compare draws models on a bode or nyquist plot, not on plot {}",
+            kind.name()
+        )));
+    }
+    let frd_data = matches!(kind, PlotKind::Bode | PlotKind::Nyquist) && super::frd::is_frd_arg(e);
+    let mut extra = None;
     let mut fig = match kind {
+        _ if frd_data => {
+            let (fig, x) = super::frd::figure(kind, e, compare, r)?;
+            extra = Some(x);
+            fig
+        }
         PlotKind::Bode => {
             let g = parse_model(e)?;
             let w = plot_grid(&g)?;
             let b = freq::bode(&g, &w)?;
             let k = if r.hz { 1.0 / two_pi } else { 1.0 };
             let marks = design::bode_marks(&g, k)?;
-            seigyo_plot::bode_figure(
-                &format!("Bode: {g}"),
-                &[BodeSeries {
-                    label: String::new(),
+            let mut series = vec![BodeSeries {
+                label: if compare.is_empty() {
+                    String::new()
+                } else {
+                    g.to_string()
+                },
+                w: w.iter().map(|x| x * k).collect(),
+                mag_db: b.mag_db,
+                phase_deg: b.phase_deg,
+            }];
+            for c in compare {
+                let h = parse_model(c)?;
+                let b = freq::bode(&h, &w)?;
+                series.push(BodeSeries {
+                    label: h.to_string(),
                     w: w.iter().map(|x| x * k).collect(),
                     mag_db: b.mag_db,
                     phase_deg: b.phase_deg,
-                }],
-                r.hz,
-                &marks,
-            )
+                });
+            }
+            seigyo_plot::bode_figure(&format!("Bode: {g}"), &series, r.hz, &marks)
         }
         PlotKind::Nyquist => {
             let g = parse_model(e)?;
             let w = plot_grid(&g)?;
             let n = freq::nyquist(&g, &w);
-            seigyo_plot::nyquist_figure(&format!("Nyquist: {g}"), &[("L(jw)".into(), n.re, n.im)])
+            let label = if compare.is_empty() {
+                "L(jw)".to_string()
+            } else {
+                g.to_string()
+            };
+            let mut series = vec![(label, n.re, n.im)];
+            for c in compare {
+                let h = parse_model(c)?;
+                let n = freq::nyquist(&h, &w);
+                series.push((h.to_string(), n.re, n.im));
+            }
+            seigyo_plot::nyquist_figure(&format!("Nyquist: {g}"), &series)
         }
         PlotKind::Step => {
             let g = parse_model(e)?;
@@ -179,9 +214,37 @@ pub(super) fn plot_cmd(
     .map_err(|e| Failure::from(Error::InvalidInput(e.to_string())))?;
     std::fs::write(out, &bytes)
         .map_err(|e| usage(format!("cannot write {}: {e}", out.display())))?;
-    let v = json!({"file": out.display().to_string(), "kind": kind.name(), "format": if png { "png" } else { "svg" }, "bytes": bytes.len(), "size": [fig.size.0, fig.size.1]});
-    Ok(Output::new(
-        v,
-        format!("wrote {} ({} bytes)", out.display(), bytes.len()),
-    ))
+    let mut v = json!({"file": out.display().to_string(), "kind": kind.name(), "format": if png { "png" } else { "svg" }, "bytes": bytes.len(), "size": [fig.size.0, fig.size.1]});
+    if let (Some(o), Some(x)) = (
+        v.as_object_mut(),
+        extra.as_ref().and_then(|x| x.as_object()),
+    ) {
+        o.extend(x.clone());
+    }
+    let mut text = format!("wrote {} ({} bytes)", out.display(), bytes.len());
+    if let Some(x) = &extra {
+        text += &format!(
+            "\nFRD: {} measured lines from {} to {} rad/s{}",
+            x["points"],
+            x["freq_range_rad_s"][0],
+            x["freq_range_rad_s"][1],
+            if x["std_band"] == true {
+                ", magnitude band |G| -+ std"
+            } else {
+                ""
+            }
+        );
+        for c in x["comparison"].as_array().into_iter().flatten() {
+            text += &format!(
+                "\ncompared with {}: largest relative error {}{}",
+                c["model"].as_str().unwrap_or(""),
+                c["max_rel_error"],
+                c["fraction_within_3_std"]
+                    .as_f64()
+                    .map(|f| format!(", {:.1} % of the lines within 3 std", 100.0 * f))
+                    .unwrap_or_default()
+            );
+        }
+    }
+    Ok(Output::new(v, text))
 }

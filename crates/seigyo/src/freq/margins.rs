@@ -15,7 +15,7 @@ use crate::roots1d::{bisect, march, zeros_bounded};
 use crate::tf::Tf;
 
 /// A gain crossover `|L(jw)| = 1` and its phase margin.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GainCrossing {
     /// Frequency (rad/s).
     pub w_rad_s: f64,
@@ -26,7 +26,7 @@ pub struct GainCrossing {
 }
 
 /// A phase crossover `arg L(jw) = -180° (mod 360°)` and its gain margin.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PhaseCrossing {
     /// Frequency (rad/s).
     pub w_rad_s: f64,
@@ -36,7 +36,7 @@ pub struct PhaseCrossing {
 }
 
 /// Every crossing, as MATLAB's `allmargin` lists them.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Crossings {
     /// Gain crossovers, increasing frequency.
     pub gain: Vec<GainCrossing>,

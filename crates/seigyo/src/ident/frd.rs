@@ -4,12 +4,15 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 /// Frequency-response data: `response[k]` at `freq_rad_s[k]`, with the estimate's standard deviation.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+///
+/// Serialises to, and deserialises from, the FRD document format of [`super::frd_format`]
+/// (`"kind": "frd"`, `"format_version": 1`, these fields): what `seigyo ident frd -o` writes and
+/// every command that takes an FRD file reads ([`Frd::read`], validated by [`Frd::validate`]).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Frd {
     /// Frequencies (rad/s), strictly increasing, positive.
     pub freq_rad_s: Vec<f64>,
     /// The complex response at each frequency (JSON: `[{"re", "im"}, ...]`).
-    #[serde(serialize_with = "crate::serde_util::complex_vec")]
     pub response: Vec<Complex64>,
     /// Standard deviation of each response estimate (of the complex value, `sqrt(E|G^ - G|^2)`), when
     /// known.
@@ -21,6 +24,7 @@ pub struct Frd {
 }
 
 use super::data::{Record, Window};
+use crate::freq::{Crossings, GainCrossing, PhaseCrossing};
 use crate::tf::Tf;
 use crate::{Error, Result};
 use rustfft::FftPlanner;
@@ -542,8 +546,38 @@ pub struct FrdMargins {
     pub gain_crossovers_rad_s: Vec<f64>,
     /// Every phase crossover found (rad/s).
     pub phase_crossovers_rad_s: Vec<f64>,
+    /// Every crossing with its margin, as [`crate::freq::Margins::crossings`] lists them for a model
+    /// (the delay margin of each gain crossover is `PM / w`, `PM` in `[0, 360)` degrees, whatever the
+    /// closed loop's stability).
+    pub crossings: Crossings,
+    /// The measured range `(w_first, w_last)` (rad/s): crossings are only seen inside it.
+    pub freq_range_rad_s: (f64, f64),
     /// Caveats, in words.
     pub notes: Vec<String>,
+}
+
+/// The closed-loop verdict that frequency-response data allow ([`Frd::closed_loop_stability`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FrdStability {
+    /// `Some` only when the open loop is declared stable and the data decide the Nyquist count.
+    pub closed_loop_stable: Option<bool>,
+    /// `"stable"`, `"unstable"`, `"unknown: FRD"` (the open loop's unstable poles are not known: data
+    /// have no poles), or `"unknown: "` with the reason the data do not decide.
+    pub stability: String,
+    /// Net clockwise encirclements of `-1` by `L(jw)`, `w` from `-inf` to `inf`, counted from the data's
+    /// crossings of the negative real axis left of `-1` (with the declaration only).
+    pub encirclements_cw: Option<i64>,
+    /// What was assumed, in words.
+    pub notes: Vec<String>,
+}
+
+/// One phase crossover in the data: frequency, gain margin `1/|L|`, and the direction of the phase
+/// (`+1` decreasing through `-180 (mod 360)`: `L` crosses the negative real axis upwards, clockwise
+/// about a point to its right; `-1` increasing).
+struct PhaseX {
+    w: f64,
+    gm: f64,
+    dir: i64,
 }
 
 /// An FRD against a model ([`Frd::compare`]).
@@ -589,20 +623,49 @@ impl Frd {
         })
     }
 
-    /// Gain and phase margins of the loop whose response this is. Crossovers are found between data
-    /// points by linear interpolation in `ln w` of the magnitude in dB and of the unwrapped phase
-    /// (unwrapped from the first point's principal value, steps below 180 degrees); the gain margin is
-    /// the one closest to 0 dB, the phase margin the one smallest in magnitude (as
-    /// [`crate::freq::margins`]). Only crossings inside the data are seen: a dense grid covering the
-    /// crossovers is needed; the notes say when none was found.
-    pub fn margins(&self) -> Result<FrdMargins> {
-        check_freq(&self.freq_rad_s)?;
-        if self.response.len() != self.freq_rad_s.len() || self.response.len() < 2 {
+    /// The loop `C(s) L` at the same lines: each response multiplied by `C(jw)`, each standard deviation
+    /// by `|C(jw)|` (the controller is known exactly), the coherence kept. Refuses a `C` that is not
+    /// finite at a measured line (a pole on the imaginary axis there).
+    pub fn series(&self, c: &Tf) -> Result<Frd> {
+        self.validate()?;
+        let mut response = Vec::with_capacity(self.response.len());
+        let mut gain = Vec::with_capacity(self.response.len());
+        for (&w, &g) in self.freq_rad_s.iter().zip(&self.response) {
+            let z = c.eval_jw(w);
+            if !(z.re.is_finite() && z.im.is_finite()) {
+                return Err(Error::InvalidInput(format!(
+                    "the controller {c} is not finite at the measured line {w} rad/s (a pole on the \
+                     imaginary axis)"
+                )));
+            }
+            response.push(z * g);
+            gain.push(z.norm());
+        }
+        let mut notes = self.notes.clone();
+        notes.push(format!(
+            "multiplied by C(jw) at the measured lines, C = {c}"
+        ));
+        Ok(Frd {
+            freq_rad_s: self.freq_rad_s.clone(),
+            response,
+            std_dev: self
+                .std_dev
+                .as_ref()
+                .map(|s| s.iter().zip(&gain).map(|(s, k)| s * k).collect()),
+            coherence: self.coherence.clone(),
+            notes,
+        })
+    }
+
+    /// The crossings in the data: magnitude (dB) and unwrapped phase (deg) at each line, the gain
+    /// crossovers `(w, phase there)` and the phase crossovers, all interpolated linearly in `ln w`.
+    #[allow(clippy::type_complexity)]
+    fn crossing_data(&self) -> Result<(Vec<f64>, Vec<f64>, Vec<(f64, f64)>, Vec<PhaseX>)> {
+        self.validate()?;
+        if self.response.len() < 2 {
             return Err(Error::InvalidInput(format!(
-                "margins need at least 2 points and one response per frequency ({} responses, {} \
-                 frequencies)",
-                self.response.len(),
-                self.freq_rad_s.len()
+                "margins need at least 2 points ({} given)",
+                self.response.len()
             )));
         }
         if let Some(i) = self
@@ -611,7 +674,7 @@ impl Frd {
             .position(|z| !(z.norm() > 0.0 && z.norm().is_finite()))
         {
             return Err(Error::InvalidInput(format!(
-                "the response at {} rad/s is zero or not finite",
+                "the response at {} rad/s (response[{i}]) is zero or not finite",
                 self.freq_rad_s[i]
             )));
         }
@@ -631,8 +694,8 @@ impl Frd {
             prev = a;
         }
         let lerp = |v: &[f64], i: usize, t: f64| v[i] + t * (v[i + 1] - v[i]);
-        let mut gains = Vec::new(); // (w, pm)
-        let mut phases = Vec::new(); // (w, gm)
+        let mut gains = Vec::new(); // (w, phase)
+        let mut phases = Vec::new();
         if db[0] == 0.0 {
             gains.push((self.freq_rad_s[0], ph[0]));
         }
@@ -652,57 +715,166 @@ impl Frd {
                     continue; // counted at the next interval
                 }
                 let t = (target - a) / (b - a);
-                phases.push((lerp(&x, i, t).exp(), 10f64.powf(-lerp(&db, i, t) / 20.0)));
+                phases.push(PhaseX {
+                    w: lerp(&x, i, t).exp(),
+                    gm: 10f64.powf(-lerp(&db, i, t) / 20.0),
+                    dir: if b < a { 1 } else { -1 },
+                });
             }
         }
+        Ok((db, ph, gains, phases))
+    }
+
+    /// Gain and phase margins of the loop whose response this is. Crossovers are found between data
+    /// points by linear interpolation in `ln w` of the magnitude in dB and of the unwrapped phase
+    /// (unwrapped from the first point's principal value, steps below 180 degrees); the gain margin is
+    /// the one closest to 0 dB, the phase margin the one smallest in magnitude (as
+    /// [`crate::freq::margins`]). Only crossings inside the data are seen: a dense grid covering the
+    /// crossovers is needed; the notes say when none was found. Data say nothing of closed-loop
+    /// stability: see [`Frd::closed_loop_stability`].
+    pub fn margins(&self) -> Result<FrdMargins> {
+        let (db, _, gains, phases) = self.crossing_data()?;
         let wrap = |p: f64| {
             let mut q = p + 180.0;
             q -= 360.0 * ((q + 180.0) / 360.0).floor();
             if q <= -180.0 { q + 360.0 } else { q }
         };
-        let head_pm = gains
-            .iter()
-            .map(|&(w, p)| (w, wrap(p)))
-            .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
-        let head_gm = phases
-            .iter()
-            .min_by(|a, b| a.1.ln().abs().total_cmp(&b.1.ln().abs()));
-        let dm = gains
+        let gain: Vec<GainCrossing> = gains
             .iter()
             .map(|&(w, p)| {
                 let pm = wrap(p);
                 let pos = if pm < 0.0 { pm + 360.0 } else { pm };
-                pos.to_radians() / w
+                GainCrossing {
+                    w_rad_s: w,
+                    phase_margin_deg: pm,
+                    delay_margin_s: pos.to_radians() / w,
+                }
             })
-            .reduce(f64::min);
+            .collect();
+        let phase: Vec<PhaseCrossing> = phases
+            .iter()
+            .map(|p| PhaseCrossing {
+                w_rad_s: p.w,
+                gain_margin: p.gm,
+            })
+            .collect();
+        let head_pm = gain.iter().min_by(|a, b| {
+            a.phase_margin_deg
+                .abs()
+                .total_cmp(&b.phase_margin_deg.abs())
+        });
+        let head_gm = phase.iter().min_by(|a, b| {
+            a.gain_margin
+                .ln()
+                .abs()
+                .total_cmp(&b.gain_margin.ln().abs())
+        });
+        let dm = gain.iter().map(|g| g.delay_margin_s).reduce(f64::min);
         let (w0, w1) = (
             self.freq_rad_s[0],
             self.freq_rad_s[self.freq_rad_s.len() - 1],
         );
         let mut notes = vec![format!(
-            "crossovers interpolated in log frequency within {w0} .. {w1} rad/s; the delay margin assumes \
-             a stable closed loop"
+            "read from data: crossovers interpolated in log frequency between the measured lines, within \
+             {w0} .. {w1} rad/s; the delay margin assumes a stable closed loop"
         )];
-        if gains.is_empty() {
+        if gain.is_empty() {
             notes.push(format!(
                 "no gain crossover within the data (|L| from {:.3} to {:.3} dB)",
                 db[0],
                 db[db.len() - 1]
             ));
         }
-        if phases.is_empty() {
+        if phase.is_empty() {
             notes.push("no phase crossover within the data".into());
         }
         Ok(FrdMargins {
-            gain_margin: head_gm.map(|p| p.1),
-            gain_margin_db: head_gm.map(|p| 20.0 * p.1.log10()),
-            phase_crossover_rad_s: head_gm.map(|p| p.0),
-            phase_margin_deg: head_pm.map(|p| p.1),
-            gain_crossover_rad_s: head_pm.map(|p| p.0),
+            gain_margin: head_gm.map(|p| p.gain_margin),
+            gain_margin_db: head_gm.map(|p| 20.0 * p.gain_margin.log10()),
+            phase_crossover_rad_s: head_gm.map(|p| p.w_rad_s),
+            phase_margin_deg: head_pm.map(|p| p.phase_margin_deg),
+            gain_crossover_rad_s: head_pm.map(|p| p.w_rad_s),
             delay_margin_s: dm,
-            gain_crossovers_rad_s: gains.iter().map(|g| g.0).collect(),
-            phase_crossovers_rad_s: phases.iter().map(|p| p.0).collect(),
+            gain_crossovers_rad_s: gain.iter().map(|g| g.w_rad_s).collect(),
+            phase_crossovers_rad_s: phase.iter().map(|p| p.w_rad_s).collect(),
+            crossings: Crossings { gain, phase },
+            freq_range_rad_s: (w0, w1),
             notes,
+        })
+    }
+
+    /// Closed-loop stability (unity negative feedback) of the loop whose response this is, as far as
+    /// data tell. Data have no poles, so the Nyquist criterion `Z = N + P` lacks `P`, the number of
+    /// the open loop's poles in the right half-plane: without `open_loop_stable` the answer is
+    /// `"unknown: FRD"`, never a verdict.
+    ///
+    /// Declared stable (`P = 0`), the closed loop is stable iff `L(jw)` does not encircle `-1`. `N` is
+    /// counted from the crossings of the negative real axis left of `-1` (phase crossovers with
+    /// `|L| > 1`), each `+1` where the phase decreases through `-180 (mod 360)` degrees and `-1` where
+    /// it increases, twice (the mirror image `w < 0` crosses alike). That assumes the response outside
+    /// the data does not reach the axis left of `-1`: the verdict is given only when `|L| < 1` at the
+    /// highest line and the first line is not left of `-1` (else `"unknown: ..."` says which), and the
+    /// grid must be dense enough to resolve each crossing, as for [`Frd::margins`].
+    ///
+    /// ```
+    /// use seigyo::ident::Frd;
+    /// let w = seigyo::freq::logspace(1e-2, 1e3, 2000);
+    /// let stable = Frd::from_model(&"2*exp(-0.1*s)/(0.1*s+1)".parse()?, &w)?;
+    /// assert_eq!(stable.closed_loop_stability(false)?.stability, "unknown: FRD");
+    /// assert_eq!(stable.closed_loop_stability(true)?.closed_loop_stable, Some(true));
+    /// let unstable = Frd::from_model(&"3*exp(-0.1*s)/(0.1*s+1)".parse()?, &w)?;
+    /// let v = unstable.closed_loop_stability(true)?;
+    /// assert_eq!((v.closed_loop_stable, v.encirclements_cw), (Some(false), Some(2)));
+    /// # Ok::<(), seigyo::Error>(())
+    /// ```
+    pub fn closed_loop_stability(&self, open_loop_stable: bool) -> Result<FrdStability> {
+        let (_, _, _, phases) = self.crossing_data()?;
+        let unknown = |why: String, notes: Vec<String>| FrdStability {
+            closed_loop_stable: None,
+            stability: format!("unknown: {why}"),
+            encirclements_cw: None,
+            notes,
+        };
+        if !open_loop_stable {
+            return Ok(unknown(
+                "FRD".into(),
+                vec![
+                    "a loop formed from frequency-response data has no poles: the Nyquist criterion \
+                     needs the number of the open loop's right-half-plane poles, so no verdict is given \
+                     unless the open loop is declared stable"
+                        .into(),
+                ],
+            ));
+        }
+        let n = self.response.len();
+        let (first, last) = (self.response[0], self.response[n - 1]);
+        let (w0, w1) = (self.freq_rad_s[0], self.freq_rad_s[n - 1]);
+        if !(last.norm() < 1.0) {
+            return Ok(unknown(
+                format!("|L| = {} >= 1 at the highest measured line ({w1} rad/s)", last.norm()),
+                vec!["the response beyond the data may still encircle -1: measure up to where |L| < 1".into()],
+            ));
+        }
+        if first.re < -1.0 {
+            return Ok(unknown(
+                format!(
+                    "the data start left of -1 (L = {} {:+}j at {w0} rad/s)",
+                    first.re, first.im
+                ),
+                vec!["the crossings below the lowest measured line are not known".into()],
+            ));
+        }
+        let half: i64 = phases.iter().filter(|p| p.gm < 1.0).map(|p| p.dir).sum();
+        let n_cw = 2 * half;
+        Ok(FrdStability {
+            closed_loop_stable: Some(n_cw == 0),
+            stability: if n_cw == 0 { "stable" } else { "unstable" }.into(),
+            encirclements_cw: Some(n_cw),
+            notes: vec![format!(
+                "open loop declared stable (P = 0): N = {n_cw} clockwise encirclements of -1 counted from \
+                 the crossings of the negative real axis left of -1 within {w0} .. {w1} rad/s, Z = N; \
+                 assumes none outside the data (|L| < 1 above {w1} rad/s, none below {w0} rad/s)"
+            )],
         })
     }
 

@@ -4,7 +4,8 @@
 //! |---|---|
 //! | [`data`] | measured records: parsing (CSV, TSV, whitespace), checks naming line and column, resampling, detrending, windowing, decimation |
 //! | [`excite`] | excitation signals: multisine (Schroeder / low-crest phases), PRBS, chirp, step; crest factor |
-//! | [`frd`] | frequency-response data: periodic (FFT per period) and Welch/H1 estimates with their uncertainty |
+//! | [`frd`] | frequency-response data: periodic (FFT per period) and Welch/H1 estimates with their uncertainty; margins, loops `C L`, the closed-loop verdict data allow |
+//! | [`frd_format`] | the FRD document format (`"kind": "frd"`): `Frd`'s `Serialize`/`Deserialize`, [`Frd::read`], [`Frd::validate`] |
 //! | [`fit`] | parametric models with exact delays fitted to an FRD or to time-domain data, with uncertainty |
 //! | [`rls`] | recursive least squares with forgetting, ARX and static maps; seed 000's adaptive inverse model |
 //! | [`relay`] | relay autotuning (Åström–Hägglund): limit cycle, `Ku`, `Tu`, and the rules that take them |
@@ -15,8 +16,10 @@ pub mod data;
 pub mod excite;
 pub mod fit;
 pub mod frd;
+pub mod frd_format;
 pub mod relay;
 pub mod rls;
 
 pub use data::Record;
 pub use frd::Frd;
+pub use frd_format::{FRD_FORMAT_VERSION, FRD_KIND};
