@@ -505,3 +505,48 @@ fn chirp_and_step() {
     );
     assert!((s.crest_factor - 2f64.sqrt()).abs() < 1e-12);
 }
+
+#[test]
+fn frd_loops_with_a_controller_and_their_stability() {
+    let w = seigyo::freq::logspace(1e-2, 1e3, 3000);
+    let g: Tf = "exp(-0.2*s)/((s+1)*(0.5*s+1))".parse().unwrap();
+    let c: Tf = "0.8 + 0.5/s".parse().unwrap();
+    let mut f = Frd::from_model(&g, &w).unwrap();
+    f.std_dev = Some(vec![0.01; w.len()]);
+    let l = f.series(&c).unwrap();
+    let exact = Frd::from_model(&(&c * &g), &w).unwrap();
+    for (k, (a, b)) in l.response.iter().zip(&exact.response).enumerate() {
+        assert!((a - b).norm() <= 1e-14 * b.norm(), "line {k}");
+        let sd = l.std_dev.as_ref().unwrap()[k];
+        assert!((sd - 0.01 * c.eval_jw(w[k]).norm()).abs() <= 1e-15 * sd.max(1.0));
+    }
+    let m = seigyo::freq::margins(&(&c * &g)).unwrap();
+    let fm = l.margins().unwrap();
+    assert!((fm.gain_margin.unwrap() / m.gain_margin.unwrap() - 1.0).abs() < 1e-5);
+    assert_eq!(fm.crossings.gain.len(), m.crossings.gain.len());
+    assert_eq!(fm.freq_range_rad_s, (1e-2, w[w.len() - 1]));
+    // no verdict from data unless the open loop is declared stable; declared, the model's verdict
+    let st = l.closed_loop_stability(false).unwrap();
+    assert_eq!(
+        (st.closed_loop_stable, st.stability.as_str()),
+        (None, "unknown: FRD")
+    );
+    for k in [0.5, 1.0, 2.0, 4.0, 8.0] {
+        let kt: Tf = format!("{k}").parse().unwrap();
+        let lk = l.series(&kt).unwrap();
+        let mk = seigyo::freq::margins(&(&kt * &(&c * &g))).unwrap();
+        let st = lk.closed_loop_stability(true).unwrap();
+        assert_eq!(
+            st.closed_loop_stable,
+            Some(mk.closed_loop_stable),
+            "k = {k}"
+        );
+        assert_eq!(
+            st.encirclements_cw,
+            Some(mk.nyquist.encirclements_cw),
+            "k = {k}"
+        );
+    }
+    // a controller with a pole at a measured line is refused
+    assert!(f.series(&"1/(s^2+1)".parse().unwrap()).is_err());
+}

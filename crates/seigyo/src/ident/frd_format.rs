@@ -271,3 +271,146 @@ impl Frd {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    use super::*;
+
+    fn read(text: &str) -> Result<Frd> {
+        Frd::read(&mut serde_json::Deserializer::from_str(text))
+    }
+
+    #[test]
+    fn json_round_trip_is_exact_and_tagged() {
+        let g: crate::Tf = "2*exp(-0.1*s)/(0.1*s+1)".parse().unwrap();
+        let mut f = Frd::from_model(&g, &crate::freq::logspace(0.01, 1e3, 300)).unwrap();
+        f.std_dev = Some(f.response.iter().map(|z| 0.01 * z.norm()).collect());
+        f.coherence = Some(vec![0.99; 300]);
+        f.notes.push("a note".into());
+        let text = serde_json::to_string(&f).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(v["kind"], "frd");
+        assert_eq!(v["format_version"], 1);
+        assert_eq!(v["response"][0].as_object().unwrap().len(), 2); // {"re", "im"}
+        // every bit back (serde_json writes the shortest round-tripping decimal)
+        assert_eq!(read(&text).unwrap(), f);
+        let pretty = serde_json::to_string_pretty(&f).unwrap();
+        assert_eq!(read(&pretty).unwrap(), f);
+        // the plain serde path agrees
+        assert_eq!(serde_json::from_str::<Frd>(&text).unwrap(), f);
+        // optional fields absent or null, unknown keys ignored, format_version optional
+        let min = r#"{"kind": "frd", "freq_rad_s": [1, 2], "response": [{"re": 1, "im": 0}, {"re": 0, "im": -1}],
+                     "std_dev": null, "magnitude": [1, 1], "phase_deg": [0, -90]}"#;
+        let m = read(min).unwrap();
+        assert_eq!(m.response[1], C64::new(0.0, -1.0));
+        assert!(m.std_dev.is_none() && m.coherence.is_none() && m.notes.is_empty());
+    }
+
+    #[test]
+    fn every_refusal_names_the_field_and_entry() {
+        let r = r#"[{"re": 1, "im": 0}, {"re": 1, "im": 0}]"#;
+        for (doc, expect) in [
+            (
+                format!(r#"{{"kind": "frd", "freq_rad_s": [1], "response": {r}}}"#),
+                "response has 2 entries and freq_rad_s 1",
+            ),
+            (
+                format!(r#"{{"kind": "frd", "freq_rad_s": [2, 1], "response": {r}}}"#),
+                "freq_rad_s[1] = 1 does not exceed freq_rad_s[0] = 2",
+            ),
+            (
+                format!(r#"{{"kind": "frd", "freq_rad_s": [1, 1], "response": {r}}}"#),
+                "freq_rad_s[1] = 1 does not exceed",
+            ),
+            (
+                format!(r#"{{"kind": "frd", "freq_rad_s": [0, 1], "response": {r}}}"#),
+                "freq_rad_s[0] is 0",
+            ),
+            (
+                format!(r#"{{"kind": "frd", "freq_rad_s": [1, null], "response": {r}}}"#),
+                "freq_rad_s[1] is null",
+            ),
+            (
+                format!(r#"{{"kind": "frd", "freq_rad_s": [], "response": []}}"#),
+                "freq_rad_s is empty",
+            ),
+            (
+                format!(
+                    r#"{{"kind": "frd", "freq_rad_s": [1, 2], "response": {r}, "std_dev": [0.1, -0.1]}}"#
+                ),
+                "std_dev[1] is -0.1",
+            ),
+            (
+                format!(
+                    r#"{{"kind": "frd", "freq_rad_s": [1, 2], "response": {r}, "coherence": [0.5]}}"#
+                ),
+                "coherence has 1 entries",
+            ),
+            (
+                format!(
+                    r#"{{"kind": "frd", "freq_rad_s": [1, 2], "response": [{{"re": 1, "im": 0}}, {{"im": 0}}]}}"#
+                ),
+                "response[1].re is missing",
+            ),
+            (
+                format!(r#"{{"kind": "frd", "freq_rad_s": [1, 2], "response": [1, 2]}}"#),
+                "response[0]: invalid type",
+            ),
+            (
+                format!(r#"{{"kind": "model", "freq_rad_s": [1, 2], "response": {r}}}"#),
+                "\"kind\" is \"model\"",
+            ),
+            (
+                format!(r#"{{"freq_rad_s": [1, 2], "response": {r}}}"#),
+                "no \"kind\" field",
+            ),
+            (
+                format!(r#"{{"kind": "frd", "response": {r}}}"#),
+                "no \"freq_rad_s\" field",
+            ),
+            (
+                format!(r#"{{"kind": "frd", "freq_rad_s": [1, 2]}}"#),
+                "no \"response\" field",
+            ),
+            (
+                format!(
+                    r#"{{"kind": "frd", "format_version": 7, "freq_rad_s": [1, 2], "response": {r}}}"#
+                ),
+                "\"format_version\" is 7",
+            ),
+            (
+                format!(r#"{{"kind": "frd", "freq_rad_s": "1 2", "response": {r}}}"#),
+                "freq_rad_s: invalid type",
+            ),
+        ] {
+            let e = read(&doc).unwrap_err();
+            assert!(e.is_input_error(), "{e}");
+            assert!(
+                e.to_string().contains(expect),
+                "{doc}: expected '{expect}' in '{e}'"
+            );
+        }
+        // a value that cannot be serialised as a number is refused by validate (the writer writes null)
+        let f = Frd {
+            freq_rad_s: vec![1.0],
+            response: vec![C64::new(f64::NAN, 0.0)],
+            std_dev: None,
+            coherence: None,
+            notes: vec![],
+        };
+        assert!(
+            f.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("response[0]")
+        );
+        let text = serde_json::to_string(&f).unwrap();
+        assert!(
+            read(&text)
+                .unwrap_err()
+                .to_string()
+                .contains("response[0].re")
+        );
+    }
+}
