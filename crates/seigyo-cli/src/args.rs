@@ -92,7 +92,10 @@ pub enum Cmd {
         range: Range,
     },
     /// Gain, phase and delay margins of a loop under unity negative feedback (MATLAB `allmargin`), of a
-    /// model or of frequency-response data (an FRD file, FILE.json, as `ident frd -o` writes it).
+    /// model or an FRD file.
+    ///
+    /// An FRD file (FILE.json, as `ident frd -o` writes it) is read as measured data: the margins are
+    /// interpolated between its lines and its closed-loop stability is unknown unless declared.
     Margin {
         /// A loop expression L(s), or an FRD file: an argument ending in .json is read as one.
         #[arg(allow_hyphen_values = true)]
@@ -687,7 +690,8 @@ pub struct IdentFrdArgs {
     /// Welch's H1 estimate (non-periodic data) with this segment length (samples) instead of the periodic one.
     #[arg(long)]
     pub welch_segment: Option<usize>,
-    /// Write the FRD as JSON here (for `ident fit`).
+    /// Write the FRD document here (FILE.json, `"kind": "frd"`): read by `ident fit`, `margin`, `plot
+    /// bode|nyquist` (docs/conventions.md, "Frequency-response data").
     #[arg(short = 'o', long = "out")]
     pub out: Option<std::path::PathBuf>,
 }

@@ -105,7 +105,10 @@ fn margins_of_an_frd_agree_with_the_models_margins() {
         assert!(f["closed_loop_stable"].is_null(), "{f}");
         assert_eq!(f["stability"], "unknown: FRD");
         let notes = f["notes"].to_string();
-        assert!(notes.contains("interpolated") && notes.contains("no poles"), "{notes}");
+        assert!(
+            notes.contains("interpolated") && notes.contains("no poles"),
+            "{notes}"
+        );
         // declared stable: the Nyquist count of the data agrees with the model's
         args.push("--open-loop-stable");
         let s = json(&args);
@@ -122,13 +125,17 @@ fn margins_of_an_frd_agree_with_the_models_margins() {
     assert_eq!(s["stability"], "unstable");
     assert_eq!(s["encirclements_cw"], 2);
     assert_eq!(
-        s["encirclements_cw"],
-        m["nyquist"]["encirclements_cw"],
+        s["encirclements_cw"], m["nyquist"]["encirclements_cw"],
         "{m}"
     );
     assert_eq!(num(&s["delay_margin_s"]), 0.0);
     // data that stop where |L| > 1: no verdict even when declared
-    let file = write_model_frd(&d, "short.json", "2*exp(-0.1*s)/(0.1*s+1)", (1e-2, 5.0, 200));
+    let file = write_model_frd(
+        &d,
+        "short.json",
+        "2*exp(-0.1*s)/(0.1*s+1)",
+        (1e-2, 5.0, 200),
+    );
     let s = json(&["margin", &file, "--open-loop-stable"]);
     assert!(s["closed_loop_stable"].is_null());
     assert!(
@@ -139,7 +146,10 @@ fn margins_of_an_frd_agree_with_the_models_margins() {
     // the text says where the numbers come from
     let (code, text, _) = seigyo(&["margin", &file]);
     assert_eq!(code, 0);
-    assert!(text.contains("FRD") && text.contains("unknown: FRD"), "{text}");
+    assert!(
+        text.contains("FRD") && text.contains("unknown: FRD"),
+        "{text}"
+    );
     assert!(text.contains("interpolated"), "{text}");
 }
 
@@ -264,7 +274,10 @@ fn plots_of_an_frd_are_valid_svg_and_png() {
                 let s = String::from_utf8(bytes).unwrap();
                 assert!(s.contains("<svg") && s.trim_end().ends_with("</svg>"));
                 assert!(s.contains("FRD g.json"), "the data's legend");
-                assert!(s.contains("model 2/(0.1*s + 1)"), "a compared model's legend");
+                assert!(
+                    s.contains("model 2/(0.1*s + 1)"),
+                    "a compared model's legend"
+                );
                 assert!(s.matches("<circle").count() >= 41, "a dot per line");
                 assert!(!s.contains("NaN"));
             } else {
@@ -280,7 +293,10 @@ fn plots_of_an_frd_are_valid_svg_and_png() {
     let out = d.join("b.svg");
     let (code, text, err) = seigyo(&["plot", "bode", &file, "-o", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    assert!(text.contains("41 measured lines") && text.contains("std"), "{text}");
+    assert!(
+        text.contains("41 measured lines") && text.contains("std"),
+        "{text}"
+    );
     // a model plot takes --compare too
     let v = json(&[
         "plot",
@@ -395,7 +411,10 @@ fn malformed_frd_files_are_refused_with_the_problem_named() {
         ] {
             let (code, out, err) = seigyo(&args);
             assert_eq!(code, 2, "{args:?}: {out}{err}");
-            assert!(err.contains(expect), "{name}: expected '{expect}' in: {err}");
+            assert!(
+                err.contains(expect),
+                "{name}: expected '{expect}' in: {err}"
+            );
             assert!(err.contains(name), "{name}: the file is named: {err}");
             assert!(!err.contains("panicked"), "{err}");
         }
@@ -425,9 +444,25 @@ fn malformed_frd_files_are_refused_with_the_problem_named() {
         vec!["step", good.as_str()],
         vec!["plot", "step", good.as_str(), "-o", svg.as_str()],
         vec!["margin", good.as_str(), "--ts", "0.1"],
-        vec!["plot", "bode", good.as_str(), "-o", svg.as_str(), "--w-max", "5"],
+        vec![
+            "plot",
+            "bode",
+            good.as_str(),
+            "-o",
+            svg.as_str(),
+            "--w-max",
+            "5",
+        ],
         vec!["margin", "1/(s+1)", "--open-loop-stable"],
-        vec!["plot", "step", "1/(s+1)", "-o", svg.as_str(), "--compare", "1/s"],
+        vec![
+            "plot",
+            "step",
+            "1/(s+1)",
+            "-o",
+            svg.as_str(),
+            "--compare",
+            "1/s",
+        ],
     ] {
         let (code, _, err) = seigyo(&args);
         assert_eq!(code, 2, "{args:?}: {err}");

@@ -550,5 +550,8 @@ fn frd_loops_with_a_controller_and_their_stability() {
     // a controller with a pole at a measured line is refused
     let f3 = Frd::from_model(&g, &[0.5, 1.0, 2.0]).unwrap();
     let e = f3.series(&"1/(s^2+1)".parse().unwrap()).unwrap_err();
-    assert!(e.is_input_error() && e.to_string().contains("1 rad/s"), "{e}");
+    assert!(
+        e.is_input_error() && e.to_string().contains("1 rad/s"),
+        "{e}"
+    );
 }

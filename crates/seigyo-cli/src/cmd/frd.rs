@@ -121,15 +121,15 @@ pub(super) fn margin(path: &str, controller: Option<&str>, open_loop_stable: boo
 }
 
 /// `x` at `w`, interpolated linearly in `ln w` between the lines (clamped at the ends).
-fn at(w: &[f64], x: &[f64], at: f64) -> f64 {
-    let i = w.partition_point(|v| *v < at);
+fn at(w: &[f64], x: &[f64], w_at: f64) -> f64 {
+    let i = w.partition_point(|v| *v < w_at);
     if i == 0 {
         return x[0];
     }
     if i >= w.len() {
         return x[x.len() - 1];
     }
-    let t = (at.ln() - w[i - 1].ln()) / (w[i].ln() - w[i - 1].ln());
+    let t = (w_at.ln() - w[i - 1].ln()) / (w[i].ln() - w[i - 1].ln());
     x[i - 1] + t * (x[i] - x[i - 1])
 }
 
