@@ -350,7 +350,7 @@ mod tests {
                 "freq_rad_s[1] is null",
             ),
             (
-                format!(r#"{{"kind": "frd", "freq_rad_s": [], "response": []}}"#),
+                r#"{"kind": "frd", "freq_rad_s": [], "response": []}"#.to_string(),
                 "freq_rad_s is empty",
             ),
             (
@@ -366,13 +366,11 @@ mod tests {
                 "coherence has 1 entries",
             ),
             (
-                format!(
-                    r#"{{"kind": "frd", "freq_rad_s": [1, 2], "response": [{{"re": 1, "im": 0}}, {{"im": 0}}]}}"#
-                ),
+                r#"{"kind": "frd", "freq_rad_s": [1, 2], "response": [{"re": 1, "im": 0}, {"im": 0}]}"#.to_string(),
                 "response[1].re is missing",
             ),
             (
-                format!(r#"{{"kind": "frd", "freq_rad_s": [1, 2], "response": [1, 2]}}"#),
+                r#"{"kind": "frd", "freq_rad_s": [1, 2], "response": [1, 2]}"#.to_string(),
                 "response[0]: invalid type",
             ),
             (
@@ -388,7 +386,7 @@ mod tests {
                 "no \"freq_rad_s\" field",
             ),
             (
-                format!(r#"{{"kind": "frd", "freq_rad_s": [1, 2]}}"#),
+                r#"{"kind": "frd", "freq_rad_s": [1, 2]}"#.to_string(),
                 "no \"response\" field",
             ),
             (
