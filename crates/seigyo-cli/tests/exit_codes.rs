@@ -461,8 +461,9 @@ fn help_texts() {
 /// Issue 13 item 13: misleading messages.
 #[test]
 fn messages_say_what_happened() {
-    // exp(-1e30 s) at Ts = 0.1 is 1e31 samples; `as usize` showed it as 18446744073709551615
-    let (code, _, err) = seigyo(&["c2d", "exp(-1e30*s)/(s+1)", "--ts", "0.1"]);
+    // exp(-1e4 s) (the longest dead time a plant expression takes) at Ts = 1e-27 is 1e31 samples; `as
+    // usize` showed it as 18446744073709551615
+    let (code, _, err) = seigyo(&["c2d", "exp(-1e4*s)/(s+1)", "--ts", "1e-27"]);
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("1.0000e31 samples") && !err.contains("18446744073709551615"),

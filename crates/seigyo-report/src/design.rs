@@ -259,6 +259,8 @@ fn design_one(g0: &Tf, d: &DesignSpec, ctx: &Ctx<'_>) -> Result<Designed, Design
             roots: ctx.roots,
             responses: None,
         },
+        // the caller's token, if any ([`seigyo::cancel::Cancel::scope`] around the file's evaluation)
+        cancel: &seigyo::cancel::NEVER,
     };
     let mut des = d
         .method

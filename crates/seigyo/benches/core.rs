@@ -168,6 +168,7 @@ fn bench_pid(c: &mut Criterion) {
                 },
                 step: opts,
                 horizon: None,
+                cancel: Default::default(),
             };
             seigyo::pid::optimize(black_box(&p)).unwrap()
         })

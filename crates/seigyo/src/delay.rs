@@ -297,6 +297,47 @@ impl fmt::Display for QuasiPoly {
     }
 }
 
+/// The longest dead time a model may be given with (s): the plant expressions' `exp(-T*s)` ([`crate::expr::parse`])
+/// and every front end's dead-time field ([`check_dead_time`]) refuse longer ones with one message. Longer
+/// delays are not a different model but a different time unit: every computation on them (the roots'
+/// chains, the margins' crossings, the simulations' steps) grows with the delay over the plant's time
+/// constants, and `exp(-1e9*s)` would take hours.
+pub const MAX_DELAY_S: f64 = 1e4;
+
+/// A dead time as a model is given it: finite, nonnegative ([`check_delay`]) and at most [`MAX_DELAY_S`].
+///
+/// ```
+/// use seigyo::delay::{MAX_DELAY_S, check_dead_time};
+/// assert_eq!(check_dead_time(0.5)?, 0.5);
+/// assert!(check_dead_time(MAX_DELAY_S).is_ok());
+/// let e = check_dead_time(1e9).unwrap_err();
+/// assert!(e.is_input_error() && e.to_string() == "a dead time must be at most 1e4 s, not 1e9 s");
+/// // the expression parser refuses it with the same message (and the column)
+/// let e = seigyo::expr::parse("exp(-1e9*s)/(s+1)").unwrap_err();
+/// assert!(e.to_string().starts_with("a dead time must be at most 1e4 s, not 1e9 s at column"));
+/// # Ok::<(), seigyo::Error>(())
+/// ```
+pub fn check_dead_time(tau: f64) -> Result<f64> {
+    let tau = check_delay(tau)?;
+    if tau > MAX_DELAY_S {
+        return Err(Error::InvalidInput(format!(
+            "a dead time must be at most {} s, not {} s",
+            sci(MAX_DELAY_S),
+            sci(tau)
+        )));
+    }
+    Ok(tau)
+}
+
+/// `1e4`, `2.5e9`, `0.5`: powers of ten beyond 1000 written with their exponent.
+fn sci(x: f64) -> String {
+    if x.abs() >= 1e4 {
+        format!("{x:e}")
+    } else {
+        fmt_num(x)
+    }
+}
+
 /// Checks that a delay is a finite, nonnegative number.
 pub fn check_delay(tau: f64) -> Result<f64> {
     if !tau.is_finite() {

@@ -38,12 +38,23 @@ pub enum Error {
     /// A numerical method that failed (no convergence, singular system).
     #[error("{0}")]
     Numerical(String),
+    /// The computation was stopped by its cancellation token ([`crate::cancel::Cancel`]): cancelled, or past
+    /// its deadline. No result is returned for it.
+    #[error("{0}")]
+    Cancelled(crate::cancel::CancelReason),
 }
 
 impl Error {
-    /// True for errors caused by the user's input (CLI exit code 2), false for computations (exit code 1).
+    /// True for errors caused by the user's input (CLI exit code 2), false for computations (exit code 1,
+    /// also for a cancelled one).
     pub fn is_input_error(&self) -> bool {
         matches!(self, Error::Parse { .. } | Error::InvalidInput(_))
+    }
+
+    /// True for [`Error::Cancelled`]: a computation that treats a failure as "try something else" passes
+    /// this one on (nothing else is to be computed).
+    pub fn is_cancelled(&self) -> bool {
+        matches!(self, Error::Cancelled(_))
     }
 
     /// The same error with `what` in front of its message (`design 'PI': ...`), its kind kept.
@@ -61,6 +72,8 @@ impl Error {
             Error::InvalidInput(m) => Error::InvalidInput(format!("{what}: {m}")),
             Error::Unsupported(m) => Error::Unsupported(format!("{what}: {m}")),
             Error::Numerical(m) => Error::Numerical(format!("{what}: {m}")),
+            // a stop is the same stop wherever it happened
+            Error::Cancelled(r) => Error::Cancelled(r),
         }
     }
 
@@ -71,6 +84,7 @@ impl Error {
             Error::InvalidInput(_) => "invalid_input",
             Error::Unsupported(_) => "unsupported",
             Error::Numerical(_) => "numerical",
+            Error::Cancelled(_) => "cancelled",
         }
     }
 }

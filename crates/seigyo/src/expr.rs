@@ -85,6 +85,10 @@ pub fn parse(input: &str) -> Result<Tf> {
     let mut p = Parser::new(input)?;
     let v = p.expr()?;
     p.expect_end()?;
+    // each exp(-T*s) was checked against the longest dead time; a product of delays is checked here
+    for tau in v.delays() {
+        crate::delay::check_dead_time(tau)?;
+    }
     Ok(v)
 }
 
@@ -591,7 +595,7 @@ fn exp_of(arg: &Tf) -> Result<Tf> {
             crate::poly::fmt_num(-tau)
         )));
     }
-    Tf::delay(tau)
+    Tf::delay(crate::delay::check_dead_time(tau)?)
 }
 
 #[cfg(test)]

@@ -20,6 +20,7 @@
 //! | [`discrete`] | c2d / d2c: holds, impulse invariance, Euler, Tustin, prewarp, matched; delays |
 //! | [`sim`] | hybrid simulation: saturation, dead zone, relays, sampled blocks and exact delays |
 //! | [`ident`] | identification from data: records, excitation, FRD estimates, fits with exact delays, RLS, relay autotuning |
+//! | [`cancel`] | cancellation tokens checked by the long computations (optimisers, sweeps, root searches, simulations) |
 //!
 //! Later issues add PID design, CDM, robust design and identification as sibling modules on the same
 //! types. The digital PID algorithms run in the `seigyo-runtime` crate (`no_std`).
@@ -73,6 +74,7 @@
 pub struct ReadmeDoctests;
 
 pub mod approx;
+pub mod cancel;
 pub mod cdm;
 pub mod delay;
 pub mod design;

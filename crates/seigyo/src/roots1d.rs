@@ -161,6 +161,10 @@ pub(crate) fn march(
     let mut steps = 0usize;
     while l < hi && steps < 1_000_000 {
         steps += 1;
+        // a cancelled computation stops marching (its entry point returns the cancellation)
+        if steps % 4096 == 0 && crate::cancel::cancelled() {
+            break;
+        }
         // The bound over a sub-interval is at most the bound over the interval, so `per_step / m` is
         // admissible at once; but `m` of a wide trial step that holds a nearly singular point can be
         // enormous, so the step shrinks by at most half per trial (a resonance with damping 1e-8 would

@@ -253,6 +253,7 @@ pub fn characteristic_roots(q: &QuasiPoly, count: usize) -> Result<Characteristi
     };
     let mut best: Option<(Vec<Root>, bool)> = None;
     for _attempt in 0..4 {
+        crate::cancel::check()?;
         let radius = 0.5 * order as f64 / tau_max.max(1e-300);
         let mut cands: Vec<C64> = pade_candidates(q, order)?
             .into_iter()
@@ -267,7 +268,10 @@ pub fn characteristic_roots(q: &QuasiPoly, count: usize) -> Result<Characteristi
             cands.extend(r0.into_iter().filter(|z| z.re > 0.0 && z.norm() > radius));
         }
         let mut found: Vec<Root> = Vec::new();
-        for c in cands {
+        for (i, c) in cands.into_iter().enumerate() {
+            if i % 16 == 0 {
+                crate::cancel::check()?;
+            }
             if let Some((s, res)) = newton(q, &dq, c) {
                 if res < 1e-9
                     && !found
@@ -328,6 +332,7 @@ pub fn characteristic_roots(q: &QuasiPoly, count: usize) -> Result<Characteristi
                 }
             }
             match crate::freq::rhp_zeros_quasi(&shift_quasi(q, sigma)) {
+                Err(e) if e.is_cancelled() => return Err(e),
                 Ok(k) => {
                     k == found.iter().filter(|r| r.re > sigma).count() as i64
                         && found.len() >= count
@@ -349,7 +354,10 @@ pub fn characteristic_roots(q: &QuasiPoly, count: usize) -> Result<Characteristi
         notes.push(StabilityNote::Unconfirmed);
     }
     found.truncate(count);
-    let rhp_count = crate::freq::rhp_zeros_quasi(q).ok();
+    let rhp_count = match crate::freq::rhp_zeros_quasi(q) {
+        Err(e) if e.is_cancelled() => return Err(e),
+        r => r.ok(),
+    };
     let mut abscissa = found.first().map(|r| r.re).unwrap_or(f64::NEG_INFINITY);
     if let (Some(rho), Some((tau1, _))) = (nrad, q.neutral_coefficients().first()) {
         // Chain of roots approaching Re s = ln(rho)/tau (one delay).
@@ -493,6 +501,7 @@ pub fn root_study(
         boundaries: Vec::new(),
     };
     for &p in values {
+        crate::cancel::check()?;
         let r = characteristic_roots(&family(p)?, count)?;
         study.roots.push(r.roots);
         study.abscissa.push(r.spectral_abscissa);
@@ -508,6 +517,7 @@ pub fn root_study(
         let sa = study.stable[k - 1];
         let tol = 1e-10 * (b - a);
         while b - a > tol {
+            crate::cancel::check()?;
             let m = 0.5 * (a + b);
             let sm = characteristic_roots(&family(m)?, 1)?.stable;
             if sm == sa {

@@ -60,6 +60,7 @@ fn negative_gain_plants_are_designed_for_minus_g() {
                     spec: pid::Spec::default(),
                     step: seigyo::time::StepOptions::default(),
                     horizon: None,
+                    cancel: Default::default(),
                 })
             }),
         ),
@@ -155,6 +156,7 @@ fn problem<'a>(plants: &'a [seigyo::Tf], spec: pid::Spec) -> pid::Problem<'a> {
         spec,
         step: seigyo::time::StepOptions::default(),
         horizon: None,
+        cancel: Default::default(),
     }
 }
 
@@ -164,7 +166,13 @@ fn problem<'a>(plants: &'a [seigyo::Tf], spec: pid::Spec) -> pid::Problem<'a> {
 fn unbounded_simulation_cost_is_refused() {
     let plants = [
         parse("exp(-0.1*s)/(s+1)").unwrap(),
-        parse("exp(-1000000*s)/(s+1)").unwrap(),
+        // past the plant expressions' delay limit: built directly
+        seigyo::Tf::with_delay(
+            seigyo::Poly::constant(1.0),
+            seigyo::Poly::new([1.0, 1.0]),
+            1e6,
+        )
+        .unwrap(),
     ];
     let t0 = std::time::Instant::now();
     let e = pid::optimize(&problem(&plants, pid::Spec::default())).unwrap_err();

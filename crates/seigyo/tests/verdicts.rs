@@ -10,6 +10,17 @@ fn tf(e: &str) -> Tf {
     parse(e).unwrap_or_else(|err| panic!("{e}: {err}"))
 }
 
+/// `e^{-tau s}/(s + 1)` built directly: delays beyond the plant expressions' limit
+/// ([`seigyo::delay::MAX_DELAY_S`]) still have to be handled by the numerics.
+fn long_delay(tau: f64) -> Tf {
+    Tf::with_delay(
+        seigyo::Poly::constant(1.0),
+        seigyo::Poly::new([1.0, 1.0]),
+        tau,
+    )
+    .unwrap()
+}
+
 /// Closed-loop characteristic polynomial `D + N` of the loop `N/D`, solved by hand:
 /// - `3(1-s)/(s+1)`: `s + 1 + 3 - 3s = 4 - 2s`, root `+2`;
 /// - `(1-3s)/(s+1)`: `s + 1 + 1 - 3s = 2 - 2s`, root `+1`;
@@ -68,16 +79,18 @@ fn ill_posed_loop_is_not_stable() {
 /// pole `-2e300`, stable.
 #[test]
 fn long_delays_and_extreme_coefficients_are_stable() {
-    for e in [
-        "exp(-1e5*s)/(s+1)",
-        "exp(-1e6*s)/(s+1)",
-        "1/(1e-300*s+1)",
-        "0.9*exp(-1e3*s)",
+    for (e, g) in [
+        ("exp(-1e5*s)/(s+1)", long_delay(1e5)),
+        ("exp(-1e6*s)/(s+1)", long_delay(1e6)),
+        ("1/(1e-300*s+1)", tf("1/(1e-300*s+1)")),
+        ("0.9*exp(-1e3*s)", tf("0.9*exp(-1e3*s)")),
     ] {
-        let ny = nyquist_stability(&tf(e)).unwrap();
+        let ny = nyquist_stability(&g).unwrap();
         assert!(ny.stable, "{e}: {ny:?}");
         assert_eq!(ny.closed_loop_rhp_poles, Some(0), "{e}");
     }
+    // the plant expressions refuse such delays as input (one limit for every front end)
+    assert!(parse("exp(-1e5*s)/(s+1)").unwrap_err().is_input_error());
 }
 
 /// The gain margin at `w = inf`: `0.5(1-s)/(s+1) -> -0.5` as `w -> inf`, on the negative real axis, so
@@ -150,7 +163,7 @@ fn sensitivity_peaks_unbounded_and_spiralling() {
     }
     let w1 = 0.5 * (a + b);
     let ms_true = 1.0 / (1.0 - 1.0 / (1.0 + w1 * w1).sqrt());
-    let s = sensitivity(&tf("exp(-1e6*s)/(s+1)"), None).unwrap();
+    let s = sensitivity(&long_delay(1e6), None).unwrap();
     assert!(
         (s.ms - ms_true).abs() < 1e-3 * ms_true,
         "Ms {} vs {ms_true} at {} vs {w1}",

@@ -218,6 +218,7 @@ fn optimize_cmd(a: &OptimalArgs, spec: Option<&SpecArgs>) -> Result<Tuning, Fail
             ..Default::default()
         },
         horizon: None,
+        cancel: Default::default(),
     };
     Ok(seigyo::pid::optimize(&p)?)
 }

@@ -61,8 +61,13 @@ struct Made {
 impl Method {
     /// Designs the controller of this method for `cx.plant`, builds its loop and analyses it (delays
     /// exact). Errors carry the design's name and their kind: an input error ([`Error::is_input_error`])
-    /// is a mistake in the parameters, any other a computation without an answer.
+    /// is a mistake in the parameters, any other a computation without an answer. A design whose
+    /// [`Context::cancel`] is cancelled before it is done returns [`Error::Cancelled`].
     pub fn design(&self, name: &str, cx: &Context<'_>) -> Result<Designed> {
+        cx.cancel.run(|| self.design_checked(name, cx))
+    }
+
+    fn design_checked(&self, name: &str, cx: &Context<'_>) -> Result<Designed> {
         let g = cx.plant;
         let made = match self {
             Method::PolePlacement(p) => pole_placement(name, g, p),
@@ -256,6 +261,7 @@ fn tune(name: &str, cx: &Context<'_>, p: &TuneParams) -> Result<Made> {
                 spec,
                 step: cx.analysis.step,
                 horizon: None,
+                cancel: cx.cancel.clone(),
             };
             crate::pid::optimize(&prob)
         }

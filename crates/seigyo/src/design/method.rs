@@ -323,6 +323,10 @@ pub struct Context<'a> {
     pub family: &'a [Tf],
     /// Step definitions, specification, roots listed.
     pub analysis: AnalysisOptions<'a>,
+    /// Stops the design and its analysis ([`crate::cancel`]): the optimisers, root searches and
+    /// simulations underneath check it, and a cancelled design returns [`crate::Error::Cancelled`].
+    /// [`Context::new`]: never cancelled ([`crate::cancel::NEVER`]).
+    pub cancel: &'a crate::cancel::Cancel,
 }
 
 impl<'a> Context<'a> {
@@ -332,6 +336,7 @@ impl<'a> Context<'a> {
             plant,
             family: std::slice::from_ref(plant),
             analysis: AnalysisOptions::default(),
+            cancel: &crate::cancel::NEVER,
         }
     }
 }

@@ -157,6 +157,9 @@ fn accumulate_arg(g: &dyn ArgFn, indent: &[f64], w_end: f64) -> Result<(f64, C64
         };
         while t < t1 {
             guard += 1;
+            if guard % 4096 == 0 {
+                crate::cancel::check()?;
+            }
             if guard > MAX_STEPS {
                 return Err(Error::Numerical(format!(
                     "the argument integration needs more than {MAX_STEPS} steps (up to {w_end:.4e} rad/s)"

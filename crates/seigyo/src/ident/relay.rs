@@ -427,6 +427,7 @@ fn run(
     };
     let mut notes = Vec::new();
     loop {
+        crate::cancel::check()?;
         let sim = SimOptions::new(horizon)
             .points(opts.record_points)
             .h_max(h_max);

@@ -17,6 +17,7 @@
 use serde::Serialize;
 
 use super::{Form, Pid, Structure, Tuning, TuningWarning, loops};
+use crate::cancel::Cancel;
 use crate::error::{Error, Result};
 use crate::fit::FitMethod;
 use crate::tf::Tf;
@@ -105,6 +106,10 @@ pub struct Problem<'a> {
     /// Simulation horizon (s); default from the start design's settled response (at least 1.5x the settling
     /// specification).
     pub horizon: Option<f64>,
+    /// Stops the search ([`crate::cancel`]): checked at every evaluation (one simulation per plant) and in
+    /// the simulations and stability counts underneath; a cancelled search returns
+    /// [`Error::Cancelled`]. Default (`Cancel::default()`): never cancelled.
+    pub cancel: Cancel,
 }
 
 /// One constraint of the result, on its worst plant.
@@ -212,6 +217,10 @@ pub fn uncertainty_samples(ranges: &[[f64; 2]], interior: usize) -> Result<Vec<V
 /// [`Tuning::optimization`] reports each constraint's achieved value from an independent analysis (fresh
 /// automatic horizon, exact delay) and whether all are met; a warning says when they are not.
 pub fn optimize(p: &Problem<'_>) -> Result<Tuning> {
+    p.cancel.run(|| optimize_checked(p))
+}
+
+fn optimize_checked(p: &Problem<'_>) -> Result<Tuning> {
     check_problem(p)?;
     // the gains are searched positive: for plants of negative gain, design for -G and negate (the loops
     // are the same); plants of both signs cannot share a controller of fixed sign

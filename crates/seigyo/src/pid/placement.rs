@@ -390,6 +390,7 @@ pub fn pole_placement_delay_sweep(
     delays
         .iter()
         .map(|&tau| {
+            crate::cancel::check()?;
             if !(tau > 0.0 && tau.is_finite()) {
                 return Err(Error::InvalidInput(format!(
                     "the swept delays must be positive, got {tau}"
@@ -459,6 +460,7 @@ fn sweep(
     let mut open_lo: Option<f64> = None;
     let mut last_event = f_lo; // the latest refined sign change or asymptote
     for i in 0..n {
+        crate::cancel::check()?;
         let hz = f_lo + df * i as f64;
         let d = design(hz)?;
         // The designed controller (Kp + Ki/s + Kd s/(tau_d s + 1) over s (tau_d s + 1)) around the exact plant.

@@ -927,6 +927,7 @@ impl Normalized {
             }
         };
         while hi - lo > (opts.rel_tol * hi).max(opts.abs_tol) {
+            crate::cancel::check()?;
             if *tests >= MAX_GAMMA_TESTS {
                 return Err(Error::Numerical(format!(
                     "hinfsyn: the γ-iteration did not converge in {MAX_GAMMA_TESTS} tests (bracket [{lo}, {hi}])"

@@ -988,7 +988,12 @@ pub fn simulate(d: &Diagram, opts: &SimOptions) -> Result<SimResult> {
     let mut out2 = vec![0.0; sys.nout];
     let mut fsal_valid = false;
     let h_floor = 64.0 * f64::EPSILON * horizon;
+    let mut steps_taken = 0usize;
     while t < horizon {
+        steps_taken += 1;
+        if steps_taken % 1024 == 0 {
+            crate::cancel::check()?;
+        }
         let t_stop = next_stop(&sys, &st, &breaks, t, horizon);
         // stage 0
         if !fsal_valid {

@@ -94,6 +94,7 @@ pub struct StepRequest<'a> {
     roots: Option<&'a crate::stability::CharacteristicRoots>,
     coarse: bool,
     joint: Vec<(&'a Tf, StepOptions)>,
+    cancel: crate::cancel::Cancel,
 }
 
 impl<'a> StepRequest<'a> {
@@ -107,7 +108,15 @@ impl<'a> StepRequest<'a> {
             roots: None,
             coarse: false,
             joint: Vec::new(),
+            cancel: crate::cancel::Cancel::never(),
         }
+    }
+
+    /// Stops the simulation when `cancel` is cancelled ([`crate::cancel`]): [`run`](Self::run) then
+    /// returns [`Error::Cancelled`]. Default: never cancelled.
+    pub fn cancel(mut self, cancel: &crate::cancel::Cancel) -> Self {
+        self.cancel = cancel.clone();
+        self
     }
 
     /// A fixed horizon (s) instead of the automatic one (`None`: automatic, as by default).
@@ -174,6 +183,10 @@ impl<'a> StepRequest<'a> {
 
     /// Runs the analyses of `g` and of every model added by [`also`](Self::also), in that order.
     pub fn run_all(&self) -> Result<Vec<StepAnalysis>> {
+        self.cancel.run(|| self.run_all_checked())
+    }
+
+    fn run_all_checked(&self) -> Result<Vec<StepAnalysis>> {
         let (t, n) = (self.t_final, self.points);
         check_step_request(t, n, &self.options)?;
         for (_, o) in &self.joint {

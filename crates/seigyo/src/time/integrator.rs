@@ -403,6 +403,9 @@ pub(super) fn simulate_core(
     let dot = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| x * y).sum() };
     let hw = [hermite_weights(1.0 / 3.0), hermite_weights(2.0 / 3.0)];
     for k in 0..steps {
+        if k % 1024 == 0 {
+            crate::cancel::check()?;
+        }
         let hk = hs[k];
         let st_idx = match cache_ix.get(&hk.to_bits()) {
             Some(i) => *i,

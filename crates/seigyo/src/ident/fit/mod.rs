@@ -562,6 +562,9 @@ where
     let mut it = 0;
     while it < max_iter {
         it += 1;
+        if crate::cancel::cancelled() {
+            break;
+        }
         // normal equations J^T J, J^T r
         a.iter_mut().for_each(|x| *x = 0.0);
         g.iter_mut().for_each(|x| *x = 0.0);

@@ -25,9 +25,18 @@ pub(super) fn start_design(g: &Tf, form: Form) -> Result<Pid> {
         Form::Pi
     };
     crate::pid::rule(g, crate::pid::Rule::Amigo, f, FitMethod::Step)
-        .or_else(|_| crate::pid::zn_ultimate(g, f))
+        .or_else(|e| {
+            if e.is_cancelled() {
+                Err(e)
+            } else {
+                crate::pid::zn_ultimate(g, f)
+            }
+        })
         .map(|t| t.pid)
         .map_err(|e| {
+            if e.is_cancelled() {
+                return e;
+            }
             Error::Unsupported(format!(
                 "no start design for the optimisation (AMIGO and Ziegler-Nichols both fail: {e})"
             ))

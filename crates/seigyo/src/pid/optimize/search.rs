@@ -36,6 +36,9 @@ pub(super) fn optimize_positive(p: &Problem<'_>) -> Result<Tuning> {
     let bounds: Vec<(f64, f64)> = x0.iter().map(|x| (x - span, x + span)).collect();
     let need_response = count_constraints(&p.spec) > 0;
     let evals = std::cell::Cell::new(0usize);
+    // cancelled (crate::cancel): COBYLA cannot be stopped from its callbacks, so every point it still
+    // asks for costs nothing, and the search returns the cancellation after it
+    let stopped = std::cell::RefCell::new(None::<Error>);
     let failure = std::cell::RefCell::new(None::<Error>);
     // the objective and all constraints of one point, cached: COBYLA asks for them separately
     let cache = std::cell::RefCell::new((Vec::<f64>::new(), 0.0f64, Vec::<f64>::new()));
@@ -45,6 +48,14 @@ pub(super) fn optimize_positive(p: &Problem<'_>) -> Result<Tuning> {
             if c.0.as_slice() == x {
                 return (c.1, c.2.clone());
             }
+        }
+        let idle = || (0.0, vec![0.0; count_constraints(&p.spec) * p.plants.len()]);
+        if stopped.borrow().is_some() {
+            return idle();
+        }
+        if let Err(e) = crate::cancel::check() {
+            *stopped.borrow_mut() = Some(e);
+            return idle();
         }
         evals.set(evals.get() + 1);
         let pid = build(p.form, p.n, x);
@@ -57,6 +68,10 @@ pub(super) fn optimize_positive(p: &Problem<'_>) -> Result<Tuning> {
                         obj = e.objective;
                     }
                     constraint_values(p, &e, &mut cons);
+                }
+                Err(err @ Error::Cancelled(_)) => {
+                    *stopped.borrow_mut() = Some(err);
+                    return idle();
                 }
                 Err(err) => {
                     if matches!(err, Error::Unsupported(_) | Error::InvalidInput(_)) {
@@ -119,6 +134,9 @@ pub(super) fn optimize_positive(p: &Problem<'_>) -> Result<Tuning> {
             cobyla::RhoBeg::All(rho),
             Some(tol.clone()),
         );
+        if let Some(e) = stopped.borrow_mut().take() {
+            return Err(e);
+        }
         if let Some(e) = failure.borrow_mut().take() {
             return Err(e);
         }

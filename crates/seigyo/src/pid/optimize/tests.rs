@@ -12,6 +12,7 @@ fn problem<'a>(plants: &'a [Tf], form: Form) -> Problem<'a> {
         spec: Spec::default(),
         step: StepOptions::default(),
         horizon: None,
+        cancel: Default::default(),
     }
 }
 
