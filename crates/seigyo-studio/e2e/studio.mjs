@@ -393,9 +393,84 @@ try {
     await p.close();
   }
 
-  // 6. The API refuses a request without the token (the browser cannot forge Host; the Rust tests do).
-  const status = await page.evaluate(async () => (await fetch("/api/designs")).status);
+  // 13. Item 2: a slow design ("IAE-optimal" on exp(-1e4 s)/(s + 1), ~8 s of a worker) shows its
+  // progress and a Cancel button after 300 ms, its button disabled; meanwhile another tab lists and saves
+  // at once; Cancel stops it on the server (the worker is freed); a newer request from the same tab
+  // cancels the older one.
+  {
+    const p = await fresh();
+    const q = await fresh();
+    const health = async () => (await q.evaluate(async () => (await (await fetch("/api/health")).json()).computations));
+    const runningIs = async (n, ms) => {
+      const t0 = Date.now();
+      for (;;) {
+        const c = await health();
+        if (c.running === n) return Date.now() - t0;
+        if (Date.now() - t0 > ms) fail(c.running + " computations running after " + ms + " ms, " + n + " expected");
+        await q.waitForTimeout(25);
+      }
+    };
+    const answers = [];
+    p.on("response", (r) => { if (/\/api\/(evaluate|optimize)/.test(r.url())) answers.push(r.status()); });
+    const slow = async () => {
+      await p.selectOption("#f-plant-mode", "expr");
+      await p.fill("#f-expr", "exp(-1e4*s)/(s+1)");
+      await p.selectOption("#f-method", "pid");
+      await p.selectOption("#f-rule", "optimal");
+      await p.click("#btn-start");
+    };
+    await slow();
+    if (!(await p.$eval("#btn-start", (b) => b.disabled))) fail("the optimize button is not disabled while its request runs");
+    await p.waitForSelector("#busy:not([hidden])", { timeout: 2000 });
+    if (!/computing…/.test(await p.textContent("#busy"))) fail("no progress shown: " + (await p.textContent("#busy")));
+    await runningIs(1, 3000);
+    // the other tab: a design, saved, and the list, while the slow one runs
+    let t0 = Date.now();
+    await q.fill("#f-name", "saved beside a slow design");
+    await q.click("#btn-start");
+    await q.waitForSelector("#screen-design.on");
+    await q.click("#btn-save");
+    await q.waitForFunction(() => /saved as #\d+/.test(document.getElementById("status").textContent));
+    const saveMs = Date.now() - t0;
+    t0 = Date.now();
+    await q.click("#tab-results");
+    await q.waitForFunction(() => [...document.querySelectorAll("#r-table tr[data-id] b")].some((b) => b.textContent === "saved beside a slow design"));
+    const listMs = Date.now() - t0;
+    if (saveMs > 5000 || listMs > 3000) fail(`beside a slow design: design and save ${saveMs} ms, list ${listMs} ms`);
+    if ((await health()).running !== 1) fail("the slow design ended before it could be cancelled");
+    // Cancel: the server stops it
+    t0 = Date.now();
+    await p.click("#btn-cancel");
+    await p.waitForFunction(() => document.getElementById("status").textContent === "cancelled");
+    const freed = await runningIs(0, 3000);
+    if (!(await p.isHidden("#busy"))) fail("the progress stays after Cancel");
+    if (await p.$eval("#btn-start", (b) => b.disabled)) fail("the optimize button stays disabled after Cancel");
+    if (!answers.includes(499)) fail("the cancelled request was not answered 499: " + answers.join(","));
+    console.log(`cancel: beside a slow design, design + save ${saveMs} ms, list ${listMs} ms; Cancel freed the worker in ${Date.now() - t0} ms (${freed} ms after the page said cancelled)`);
+    // a newer request from the same tab (the fast seed 003 design) cancels the older, slow one
+    answers.length = 0;
+    await slow();
+    await runningIs(1, 3000);
+    await p.selectOption("#f-plant-mode", "coeffs");
+    await p.selectOption("#f-method", "cdm");
+    t0 = Date.now();
+    await p.click("#btn-analyse");
+    await p.waitForSelector("#screen-design.on");
+    await runningIs(0, 3000);
+    if (!answers.includes(499) || !answers.includes(200)) fail("newer request: answers " + answers.join(","));
+    if (!(await p.textContent("#d-controller")).includes("Bc")) fail("the newer design is not the one drawn");
+    console.log(`a newer request from the tab: the older cancelled, all workers free ${Date.now() - t0} ms after it`);
+    await p.close();
+    await q.close();
+  }
+
+  // 6. The API refuses a request without the token (the browser cannot forge Host; the Rust tests do): the
+  // page holds no token (its URL lost it on the first visit), its session cookie is HttpOnly, and a
+  // request without the cookie is refused.
+  const status = await page.evaluate(async () => (await fetch("/api/designs", { credentials: "omit" })).status);
   if (status !== 401) fail("a request without the token answered " + status);
+  const where = await page.evaluate(() => ({ search: location.search, cookie: document.cookie }));
+  if (where.search !== "" || /seigyo_session/.test(where.cookie)) fail("the token or the session is visible to the page: " + JSON.stringify(where));
   if (errors.length) fail(errors.join("\n"));
   console.log("e2e ok: " + names.length + " designs listed");
 } catch (e) {

@@ -85,12 +85,16 @@ CREATE TABLE IF NOT EXISTS designs (
 ";
 
 impl Store {
-    /// Opens (or creates) the database at `path`.
+    /// Opens (or creates) the database at `path`. The designs are the user's alone: a new file (and a new
+    /// directory for it) is created readable and writable by its owner only (`0600`, `0700`), an existing
+    /// one readable by others is made so; SQLite gives its journal files the database file's mode.
     pub fn open(path: &Path) -> Result<Store, DbError> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
+            private_dir(dir)
                 .map_err(|e| DbError::Sqlite(format!("cannot create {}: {e}", dir.display())))?;
         }
+        private_file(path)
+            .map_err(|e| DbError::Sqlite(format!("cannot create {}: {e}", path.display())))?;
         let conn = Connection::open(path)?;
         conn.busy_timeout(std::time::Duration::from_secs(5))?;
         let mode: String = conn.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))?;
@@ -252,6 +256,59 @@ impl Store {
             .conn()
             .query_row("PRAGMA integrity_check", [], |r| r.get(0))?)
     }
+}
+
+#[cfg(unix)]
+fn private_dir(dir: &Path) -> std::io::Result<()> {
+    use std::os::unix::fs::DirBuilderExt;
+    if dir.is_dir() {
+        return Ok(());
+    }
+    std::fs::DirBuilder::new()
+        .recursive(true)
+        .mode(0o700)
+        .create(dir)
+}
+
+#[cfg(not(unix))]
+fn private_dir(dir: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)
+}
+
+/// The database file, created `0600` before SQLite opens it (SQLite would create it `0644`); an existing
+/// file (and its journal files) readable by the group or others is restricted to its owner.
+#[cfg(unix)]
+fn private_file(path: &Path) -> std::io::Result<()> {
+    use std::os::unix::fs::{OpenOptionsExt, PermissionsExt};
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .mode(0o600)
+        .open(path)
+    {
+        Ok(_) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            let mut files = vec![path.to_path_buf()];
+            for ext in ["-wal", "-shm", "-journal"] {
+                let mut p = path.as_os_str().to_owned();
+                p.push(ext);
+                files.push(p.into());
+            }
+            for f in files.iter().filter(|f| f.exists()) {
+                let mode = std::fs::metadata(f)?.permissions().mode();
+                if mode & 0o077 != 0 {
+                    std::fs::set_permissions(f, std::fs::Permissions::from_mode(mode & 0o700))?;
+                }
+            }
+            Ok(())
+        }
+        Err(e) => Err(e),
+    }
+}
+
+#[cfg(not(unix))]
+fn private_file(_: &Path) -> std::io::Result<()> {
+    Ok(())
 }
 
 fn json(doc: &Doc) -> Result<String, DbError> {

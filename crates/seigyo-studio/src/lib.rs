@@ -8,13 +8,22 @@
 //! (saved designs with their key figures; open, rename, duplicate, delete, compare, export).
 //!
 //! The server ([`start`]) listens on 127.0.0.1 only and answers only requests that carry its access token
-//! (`?token=` or the `X-Seigyo-Token` header), name it in `Host` (no DNS rebinding) and, when they have an
-//! `Origin`, come from its own page. Bodies are limited to 256 KiB; every computation runs on a bounded
-//! pool with a deadline; designs are kept in SQLite ([`db`]). The server computes nothing itself: a
-//! document becomes a design of `seigyo_report::design` ([`compute`]), which calls the core.
+//! (`?token=` or the `X-Seigyo-Token` header; the page's first visit with `?token=` is redirected to `/`
+//! with a session cookie, `HttpOnly; SameSite=Strict`, so the token appears in no later URL), name it in
+//! exactly one `Host` header and in any absolute request URL (no DNS rebinding) and, when they have an
+//! `Origin`, come from its own page. Bodies are limited to 256 KiB and must arrive within 10 s, headers
+//! within 5 s ([`http`]); every response carries the security headers and a Content-Security-Policy that
+//! allows only the page's own script, by its hash. Every computation runs on a bounded pool with a
+//! cancellation token ([`jobs`]): cancelled at its deadline, by a newer request from the same tab, by the
+//! tab's Cancel button or when its client goes away; storage, listing and the health check run beside the
+//! pool and never wait for it. Designs are kept in SQLite ([`db`], the file created `0600`). The server
+//! computes nothing itself: a document becomes a design of `seigyo_report::design` ([`compute`]), which
+//! calls the core.
 
 pub mod compute;
 pub mod db;
+pub mod http;
+pub mod jobs;
 pub mod model;
 
 use std::net::SocketAddr;
@@ -31,10 +40,10 @@ use axum::routing::{get, post};
 use axum::{Json, Router};
 use serde::Deserialize;
 use serde_json::{Value, json};
-use tokio::sync::Semaphore;
 
 use crate::compute::Failure;
 use crate::db::{DbError, Store};
+use crate::jobs::{Jobs, Kind, Stopped};
 use crate::model::{Doc, FieldError};
 
 /// How to start the studio.
@@ -46,8 +55,11 @@ pub struct Config {
     pub db: PathBuf,
     /// The access token (default: 32 random bytes, hex).
     pub token: Option<String>,
-    /// Longest a computation may take before the request is answered with an error.
+    /// Longest a computation may take: then it is cancelled (its worker freed) and its request answered
+    /// with an error.
     pub compute_deadline: Duration,
+    /// Computations at a time (default: the number of cores, at least 2).
+    pub workers: Option<usize>,
 }
 
 impl Config {
@@ -58,6 +70,7 @@ impl Config {
             db: default_db_path(),
             token: None,
             compute_deadline: Duration::from_secs(10),
+            workers: None,
         }
     }
 }
@@ -84,11 +97,15 @@ pub fn default_db_path() -> PathBuf {
 }
 
 struct AppState {
-    store: Store,
+    store: Arc<Store>,
     token: String,
+    /// The session cookie's value (random, this run's): what the page's requests carry after its first
+    /// visit instead of the token.
+    session: String,
     port: u16,
-    permits: Arc<Semaphore>,
+    jobs: Arc<Jobs>,
     deadline: Duration,
+    csp: Arc<HeaderValue>,
 }
 
 /// A running studio.
@@ -101,6 +118,7 @@ pub struct Running {
     pub port: u16,
     shutdown: Option<tokio::sync::oneshot::Sender<()>>,
     thread: Option<std::thread::JoinHandle<()>>,
+    jobs: Arc<Jobs>,
 }
 
 impl Running {
@@ -116,8 +134,14 @@ impl Running {
         }
     }
 
-    /// Stops the server and waits for it.
+    /// The compute pool's counters (also in `GET /api/health`).
+    pub fn computations(&self) -> jobs::Counts {
+        self.jobs.counts()
+    }
+
+    /// Stops the server and waits for it (running computations are cancelled).
     pub fn stop(mut self) {
+        self.jobs.cancel_all();
         if let Some(s) = self.shutdown.take() {
             let _ = s.send(());
         }
@@ -156,18 +180,29 @@ pub fn start(cfg: Config) -> Result<Running, String> {
         .local_addr()
         .map_err(|e| format!("cannot read the port: {e}"))?
         .port();
-    let workers = std::thread::available_parallelism()
-        .map_or(2, |n| n.get())
-        .max(2);
+    let workers = cfg
+        .workers
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map_or(2, |n| n.get())
+                .max(2)
+        })
+        .max(1);
+    let jobs = Arc::new(Jobs::new(workers));
+    let csp = HeaderValue::from_str(&http::content_security_policy(PAGE))
+        .map_err(|e| format!("the page's Content-Security-Policy: {e}"))?;
     let state = Arc::new(AppState {
-        store,
+        store: Arc::new(store),
         token: token.clone(),
+        session: random_token()?,
         port,
-        permits: Arc::new(Semaphore::new(workers)),
+        jobs: jobs.clone(),
         deadline: cfg.compute_deadline,
+        csp: Arc::new(csp),
     });
     let app = router(state);
     let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+    let on_signal = jobs.clone();
     let thread = std::thread::Builder::new()
         .name("seigyo-studio-server".into())
         .spawn(move || {
@@ -175,15 +210,10 @@ pub fn start(cfg: Config) -> Result<Running, String> {
                 let stop = async move {
                     tokio::select! {
                         _ = rx => {},
-                        _ = tokio::signal::ctrl_c() => {},
+                        _ = tokio::signal::ctrl_c() => on_signal.cancel_all(),
                     }
                 };
-                if let Err(e) = axum::serve(listener, app)
-                    .with_graceful_shutdown(stop)
-                    .await
-                {
-                    eprintln!("seigyo studio: {e}");
-                }
+                http::serve(listener, app, stop).await;
             });
         })
         .map_err(|e| format!("cannot start the server thread: {e}"))?;
@@ -193,6 +223,7 @@ pub fn start(cfg: Config) -> Result<Running, String> {
         port,
         shutdown: Some(tx),
         thread: Some(thread),
+        jobs,
     })
 }
 
@@ -213,9 +244,16 @@ fn router(state: Arc<AppState>) -> Router {
         .route("/api/designs/{id}/duplicate", post(duplicate))
         .route("/api/designs/{id}/export", get(export_saved))
         .route("/api/compare", post(compare))
+        .route("/api/cancel", post(cancel))
         .fallback(not_found)
+        .layer(DefaultBodyLimit::max(http::MAX_BODY))
+        // outermost last: the security headers on every answer, the guard's refusals included
+        .layer(middleware::from_fn(http::read_body))
         .layer(middleware::from_fn_with_state(state.clone(), guard))
-        .layer(DefaultBodyLimit::max(256 * 1024))
+        .layer(middleware::from_fn({
+            let csp = state.csp.clone();
+            move |req, next| http::security_headers(csp.clone(), req, next)
+        }))
         .with_state(state)
 }
 
@@ -235,7 +273,26 @@ enum ApiError {
     Unauthorized,
     Busy,
     Timeout(Duration),
+    /// Stopped before its answer: replaced by a newer request of the tab, or its Cancel button.
+    Cancelled(&'static str),
     Internal(String),
+}
+
+impl ApiError {
+    fn stopped(s: Stopped, deadline: Duration) -> ApiError {
+        match s {
+            Stopped::Superseded => {
+                ApiError::Cancelled("cancelled: a newer request from this tab replaced it")
+            }
+            Stopped::Cancelled => ApiError::Cancelled("cancelled"),
+            Stopped::Deadline => ApiError::Timeout(deadline),
+            Stopped::Busy => ApiError::Busy,
+            Stopped::Shutdown => ApiError::Internal("the studio is stopping".into()),
+            Stopped::Failed(e) => ApiError::Internal(format!(
+                "the computation failed unexpectedly ({e}); please report this design"
+            )),
+        }
+    }
 }
 
 impl From<Failure> for ApiError {
@@ -291,9 +348,16 @@ impl IntoResponse for ApiError {
                 StatusCode::SERVICE_UNAVAILABLE,
                 "timeout",
                 format!(
-                    "the computation took longer than {} s and was abandoned: simplify the design (lower degrees, a shorter delay)",
+                    "the computation took longer than {} s and was stopped: simplify the design (lower degrees, a shorter delay)",
                     d.as_secs_f64()
                 ),
+                vec![],
+            ),
+            // 499: the client withdrew the request (nginx's "client closed request")
+            ApiError::Cancelled(m) => (
+                StatusCode::from_u16(499).unwrap_or(StatusCode::CONFLICT),
+                "cancelled",
+                m.to_string(),
                 vec![],
             ),
             ApiError::Internal(m) => (StatusCode::INTERNAL_SERVER_ERROR, "internal", m, vec![]),
@@ -463,26 +527,46 @@ fn strict_number(field: &str, text: &str) -> Result<f64, FieldError> {
     }
 }
 
-/// Runs `f` on the blocking pool, at most one computation per core at a time, within the deadline.
+/// The tab a request comes from (`X-Seigyo-Tab`, 1 to 64 letters, digits, `-`, `_`): a newer computation
+/// of a tab replaces its older one, and the tab's Cancel button stops its computations.
+fn tab_of(h: &HeaderMap) -> Result<Option<String>, ApiError> {
+    let Some(v) = h.get("x-seigyo-tab") else {
+        return Ok(None);
+    };
+    match v.to_str() {
+        Ok(t)
+            if (1..=64).contains(&t.len())
+                && t.bytes()
+                    .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_') =>
+        {
+            Ok(Some(t.to_string()))
+        }
+        _ => Err(ApiError::BadRequest(
+            "X-Seigyo-Tab must be 1 to 64 letters, digits, '-' or '_'".into(),
+        )),
+    }
+}
+
+/// Runs the computation `f` on the compute pool ([`jobs`]) with a cancellation token: cancelled at the
+/// deadline, by a newer request of the same `kind` from the same tab, by the tab's Cancel button, and
+/// when the request is dropped (its client gone).
 async fn compute<T: Send + 'static>(
     st: &AppState,
+    tab: Option<&str>,
+    kind: Kind,
     f: impl FnOnce() -> T + Send + 'static,
 ) -> Result<T, ApiError> {
-    let permit = tokio::time::timeout(Duration::from_secs(20), st.permits.clone().acquire_owned())
+    st.jobs
+        .run(tab, kind, st.deadline, f)
         .await
-        .map_err(|_| ApiError::Busy)?
-        .map_err(|_| ApiError::Busy)?;
-    let task = tokio::task::spawn_blocking(move || {
-        let _p = permit;
-        f()
-    });
-    match tokio::time::timeout(st.deadline, task).await {
-        Ok(Ok(v)) => Ok(v),
-        Ok(Err(e)) => Err(ApiError::Internal(format!(
-            "the computation failed unexpectedly ({e}); please report this design"
-        ))),
-        Err(_) => Err(ApiError::Timeout(st.deadline)),
-    }
+        .map_err(|s| ApiError::stopped(s, st.deadline))
+}
+
+/// Runs storage work beside the compute pool (never waiting for a computation).
+async fn storage<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T, ApiError> {
+    tokio::task::spawn_blocking(f)
+        .await
+        .map_err(|e| ApiError::Internal(format!("the database task failed unexpectedly ({e})")))
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -500,12 +584,33 @@ fn query_token(q: Option<&str>) -> Option<&str> {
     q?.split('&').find_map(|kv| kv.strip_prefix("token="))
 }
 
+/// The session cookie's name: with the port, so that two studios on one machine (cookies are per host, not
+/// per port) do not replace each other's.
+fn cookie_name(port: u16) -> String {
+    format!("seigyo_session_{port}")
+}
+
+fn cookie_session<'a>(h: &'a HeaderMap, name: &str) -> Option<&'a str> {
+    h.get_all(header::COOKIE)
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .flat_map(|v| v.split(';'))
+        .find_map(|kv| {
+            let (k, v) = kv.trim().split_once('=')?;
+            (k == name).then_some(v)
+        })
+}
+
 async fn guard(State(st): State<Arc<AppState>>, req: Request, next: Next) -> Response {
     let h = req.headers();
     let hosts = [
         format!("127.0.0.1:{}", st.port),
         format!("localhost:{}", st.port),
     ];
+    // exactly one Host (RFC 9112 §3.2: two are a bad request)
+    if h.get_all(header::HOST).iter().count() > 1 {
+        return ApiError::BadRequest("two Host headers: refused".into()).into_response();
+    }
     let host = h
         .get(header::HOST)
         .and_then(|v| v.to_str().ok())
@@ -517,6 +622,16 @@ async fn guard(State(st): State<Arc<AppState>>, req: Request, next: Next) -> Res
         ))
         .into_response();
     }
+    // an absolute request URL (`GET http://other/ HTTP/1.1`) names the host it is for: only this one
+    if let Some(auth) = req.uri().authority() {
+        let scheme_ok = req.uri().scheme_str().is_none_or(|s| s == "http");
+        if !scheme_ok || !hosts.iter().any(|x| x == auth.as_str()) {
+            return ApiError::Forbidden(format!(
+                "the request URL names the host '{auth}', not this studio's: refused"
+            ))
+            .into_response();
+        }
+    }
     if let Some(o) = h.get(header::ORIGIN) {
         let o = o.to_str().unwrap_or("");
         if !hosts.iter().any(|x| o == format!("http://{x}")) {
@@ -526,27 +641,44 @@ async fn guard(State(st): State<Arc<AppState>>, req: Request, next: Next) -> Res
             .into_response();
         }
     }
-    let given = h
+    let query = query_token(req.uri().query());
+    let token_ok = h
         .get("x-seigyo-token")
         .and_then(|v| v.to_str().ok())
-        .or_else(|| query_token(req.uri().query()));
-    match given {
-        Some(t) if constant_time_eq(t.as_bytes(), st.token.as_bytes()) => {}
-        _ => return ApiError::Unauthorized.into_response(),
+        .or(query)
+        .is_some_and(|t| constant_time_eq(t.as_bytes(), st.token.as_bytes()));
+    let cookie = cookie_name(st.port);
+    let session_ok = cookie_session(h, &cookie)
+        .is_some_and(|v| constant_time_eq(v.as_bytes(), st.session.as_bytes()));
+    if !(token_ok || session_ok) {
+        return ApiError::Unauthorized.into_response();
     }
+    let set_cookie = (token_ok && !session_ok)
+        .then(|| {
+            HeaderValue::from_str(&format!(
+                "{cookie}={}; Path=/; HttpOnly; SameSite=Strict",
+                st.session
+            ))
+            .ok()
+        })
+        .flatten();
+    // the page opened with ?token=: to `/` with the session cookie, so that the token stays in no URL
+    // (history, bookmarks, an export link)
+    if req.method() == axum::http::Method::GET
+        && req.uri().path() == "/"
+        && query.is_some()
+        && token_ok
+    {
+        let mut r = (StatusCode::SEE_OTHER, [(header::LOCATION, "/")]).into_response();
+        if let Some(c) = set_cookie {
+            r.headers_mut().insert(header::SET_COOKIE, c);
+        }
+        return r;
+    }
+    let is_page = req.uri().path() == "/";
     let mut resp = next.run(req).await;
-    let hs = resp.headers_mut();
-    for (k, v) in [
-        (header::CACHE_CONTROL, "no-store"),
-        (header::X_CONTENT_TYPE_OPTIONS, "nosniff"),
-        (header::X_FRAME_OPTIONS, "DENY"),
-        (header::REFERRER_POLICY, "no-referrer"),
-        (
-            header::CONTENT_SECURITY_POLICY,
-            "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:; connect-src 'self'; form-action 'none'; frame-ancestors 'none'; base-uri 'none'",
-        ),
-    ] {
-        hs.insert(k, HeaderValue::from_static(v));
+    if let (true, Some(c)) = (is_page, set_cookie) {
+        resp.headers_mut().insert(header::SET_COOKIE, c);
     }
     resp
 }
@@ -565,10 +697,28 @@ async fn not_found() -> ApiError {
     ApiError::NotFound("no such page or endpoint".into())
 }
 
+/// The database's integrity and the compute pool's counters (`computations.running`: computations on a
+/// worker now, a cancelled one until its worker is free). Never waits for the pool.
 async fn health(State(st): State<Arc<AppState>>) -> ApiResult {
     let s = st.clone();
-    let ok = compute(&st, move || s.store.integrity()).await??;
-    Ok(Json(json!({"ok": ok == "ok", "database": ok})).into_response())
+    let ok = storage(move || s.store.integrity()).await??;
+    Ok(Json(json!({
+        "ok": ok == "ok",
+        "database": ok,
+        "computations": st.jobs.counts(),
+        "deadline_s": st.deadline.as_secs_f64(),
+    }))
+    .into_response())
+}
+
+/// `POST /api/cancel`: stops every computation of the tab (`X-Seigyo-Tab`); their requests are answered
+/// `499 cancelled`. Returns how many were stopped.
+async fn cancel(State(st): State<Arc<AppState>>, headers: HeaderMap) -> ApiResult {
+    let tab = tab_of(&headers)?.ok_or_else(|| {
+        ApiError::BadRequest("a cancel names its tab in the X-Seigyo-Tab header".into())
+    })?;
+    let n = st.jobs.cancel_tab(&tab);
+    Ok(Json(json!({"cancelled": n})).into_response())
 }
 
 /// The core's tables of choices (methods, rules, forms, structures, placements, criteria) with their labels
@@ -608,7 +758,8 @@ struct SetParam {
     value: f64,
 }
 
-async fn run_eval(st: &AppState, body: Bytes, solve: bool) -> ApiResult {
+async fn run_eval(st: &AppState, headers: &HeaderMap, body: Bytes, solve: bool) -> ApiResult {
+    let tab = tab_of(headers)?;
     let r: EvalRequest = parse_json(&body)?;
     let mut doc = r.doc;
     let mut solve = solve;
@@ -617,24 +768,27 @@ async fn run_eval(st: &AppState, body: Bytes, solve: bool) -> ApiResult {
         // a target changed: solve again (seed 003 Table 4's "calculation optimize" on the new targets)
         solve |= s.key.starts_with("cdm.gamma") || s.key == "cdm.tau" || s.key == "smith.lambda";
     }
-    let ev = compute(st, move || compute::evaluate(&doc, solve)).await??;
+    let ev = compute(st, tab.as_deref(), Kind::Design, move || {
+        compute::evaluate(&doc, solve)
+    })
+    .await??;
     let summary = compute::summary(&ev);
     let mut v = serde_json::to_value(&ev).map_err(|e| ApiError::Internal(e.to_string()))?;
     v["summary"] = summary;
     Ok(Json(v).into_response())
 }
 
-async fn evaluate(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
-    run_eval(&st, body, false).await
+async fn evaluate(State(st): State<Arc<AppState>>, headers: HeaderMap, body: Bytes) -> ApiResult {
+    run_eval(&st, &headers, body, false).await
 }
 
-async fn optimize(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
-    run_eval(&st, body, true).await
+async fn optimize(State(st): State<Arc<AppState>>, headers: HeaderMap, body: Bytes) -> ApiResult {
+    run_eval(&st, &headers, body, true).await
 }
 
 async fn list(State(st): State<Arc<AppState>>) -> ApiResult {
     let s = st.clone();
-    let rows = compute(&st, move || s.store.list()).await??;
+    let rows = storage(move || s.store.list()).await??;
     Ok(Json(json!({"designs": rows})).into_response())
 }
 
@@ -648,20 +802,30 @@ fn parse_id(id: &str) -> Result<i64, ApiError> {
 async fn fetch(State(st): State<Arc<AppState>>, Path(id): Path<String>) -> ApiResult {
     let id = parse_id(&id)?;
     let s = st.clone();
-    let saved = compute(&st, move || s.store.get(id)).await??;
+    let saved = storage(move || s.store.get(id)).await??;
     Ok(Json(saved).into_response())
 }
 
-/// Evaluates `doc` (so that the list's key figures are the design's own) and saves it.
-async fn save(st: &Arc<AppState>, doc: Doc, existing: Option<(i64, i64)>) -> ApiResult {
-    let s = st.clone();
-    let row = compute(st, move || -> Result<db::Row, ApiError> {
-        let ev = compute::evaluate(&doc, false)?;
-        let summary = compute::summary(&ev);
-        Ok(match existing {
-            None => s.store.create(&ev.doc, &summary)?,
-            Some((id, version)) => s.store.update(id, version, &ev.doc, &summary)?,
+/// Evaluates `doc` on the compute pool (so that the list's key figures are the design's own), then saves
+/// it beside the pool.
+async fn save(
+    st: &Arc<AppState>,
+    headers: &HeaderMap,
+    doc: Doc,
+    existing: Option<(i64, i64)>,
+) -> ApiResult {
+    let tab = tab_of(headers)?;
+    let (doc, summary) = compute(st, tab.as_deref(), Kind::Save, move || {
+        compute::evaluate(&doc, false).map(|ev| {
+            let summary = compute::summary(&ev);
+            (ev.doc, summary)
         })
+    })
+    .await??;
+    let s = st.clone();
+    let row = storage(move || match existing {
+        None => s.store.create(&doc, &summary),
+        Some((id, version)) => s.store.update(id, version, &doc, &summary),
     })
     .await??;
     Ok((StatusCode::OK, Json(row)).into_response())
@@ -674,18 +838,23 @@ struct SaveRequest {
     version: Option<i64>,
 }
 
-async fn create(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
+async fn create(State(st): State<Arc<AppState>>, headers: HeaderMap, body: Bytes) -> ApiResult {
     let r: SaveRequest = parse_json(&body)?;
-    save(&st, r.doc, None).await
+    save(&st, &headers, r.doc, None).await
 }
 
-async fn update(State(st): State<Arc<AppState>>, Path(id): Path<String>, body: Bytes) -> ApiResult {
+async fn update(
+    State(st): State<Arc<AppState>>,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+    body: Bytes,
+) -> ApiResult {
     let id = parse_id(&id)?;
     let r: SaveRequest = parse_json(&body)?;
     let version = r.version.ok_or_else(|| {
         ApiError::BadRequest("an update names the version it replaces (`version`)".into())
     })?;
-    save(&st, r.doc, Some((id, version))).await
+    save(&st, &headers, r.doc, Some((id, version))).await
 }
 
 #[derive(Deserialize)]
@@ -705,21 +874,21 @@ async fn rename(State(st): State<Arc<AppState>>, Path(id): Path<String>, body: B
         )]));
     }
     let s = st.clone();
-    let row = compute(&st, move || s.store.rename(id, &name)).await??;
+    let row = storage(move || s.store.rename(id, &name)).await??;
     Ok(Json(row).into_response())
 }
 
 async fn duplicate(State(st): State<Arc<AppState>>, Path(id): Path<String>) -> ApiResult {
     let id = parse_id(&id)?;
     let s = st.clone();
-    let row = compute(&st, move || s.store.duplicate(id)).await??;
+    let row = storage(move || s.store.duplicate(id)).await??;
     Ok(Json(row).into_response())
 }
 
 async fn remove(State(st): State<Arc<AppState>>, Path(id): Path<String>) -> ApiResult {
     let id = parse_id(&id)?;
     let s = st.clone();
-    compute(&st, move || s.store.delete(id)).await??;
+    storage(move || s.store.delete(id)).await??;
     Ok(Json(json!({"deleted": id})).into_response())
 }
 
@@ -844,9 +1013,10 @@ fn attachment(body: String, ctype: &'static str, file: String) -> Response {
     (StatusCode::OK, h, body).into_response()
 }
 
-async fn export_doc(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
+async fn export_doc(State(st): State<Arc<AppState>>, headers: HeaderMap, body: Bytes) -> ApiResult {
+    let tab = tab_of(&headers)?;
     let r: ExportRequest = parse_json(&body)?;
-    let (b, t, f) = compute(&st, move || {
+    let (b, t, f) = compute(&st, tab.as_deref(), Kind::Export, move || {
         export_body(&r.doc, &r.format, r.ts, r.algorithm.as_deref())
     })
     .await??;
@@ -856,13 +1026,15 @@ async fn export_doc(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
 async fn export_saved(
     State(st): State<Arc<AppState>>,
     Path(id): Path<String>,
+    headers: HeaderMap,
     Query(q): Query<Vec<(String, String)>>,
 ) -> ApiResult {
     let id = parse_id(&id)?;
+    let tab = tab_of(&headers)?;
     let q = ExportQuery::parse(q)?;
     let s = st.clone();
-    let (b, t, f) = compute(&st, move || {
-        let saved = s.store.get(id)?;
+    let saved = storage(move || s.store.get(id)).await??;
+    let (b, t, f) = compute(&st, tab.as_deref(), Kind::Export, move || {
         export_body(&saved.doc, &q.format, q.ts, q.algorithm.as_deref())
     })
     .await??;
@@ -876,27 +1048,36 @@ struct CompareRequest {
     b: i64,
 }
 
-async fn compare(State(st): State<Arc<AppState>>, body: Bytes) -> ApiResult {
+async fn compare(State(st): State<Arc<AppState>>, headers: HeaderMap, body: Bytes) -> ApiResult {
+    let tab = tab_of(&headers)?;
     let r: CompareRequest = parse_json(&body)?;
     let s = st.clone();
-    let v = compute(&st, move || -> Result<Value, ApiError> {
-        let mut out = json!({});
-        let (da, db) = (s.store.get(r.a)?.doc, s.store.get(r.b)?.doc);
-        out["overlay"] = compute::compare_figures(&da, &db)?
-            .into_iter()
-            .map(|(k, svg)| (k, Value::String(svg)))
-            .collect::<serde_json::Map<_, _>>()
-            .into();
-        for (k, id) in [("a", r.a), ("b", r.b)] {
-            let saved = s.store.get(id)?;
-            let ev = compute::evaluate(&saved.doc, false)?;
-            let mut v = serde_json::to_value(&ev).map_err(|e| ApiError::Internal(e.to_string()))?;
-            v["id"] = json!(id);
-            v["name"] = json!(saved.row.name);
-            out[k] = v;
-        }
-        Ok(out)
-    })
+    let (sa, sb) =
+        storage(move || -> Result<_, ApiError> { Ok((s.store.get(r.a)?, s.store.get(r.b)?)) })
+            .await??;
+    let v = compute(
+        &st,
+        tab.as_deref(),
+        Kind::Compare,
+        move || -> Result<Value, ApiError> {
+            let mut out = json!({});
+            let (da, db) = (sa.doc.clone(), sb.doc.clone());
+            out["overlay"] = compute::compare_figures(&da, &db)?
+                .into_iter()
+                .map(|(k, svg)| (k, Value::String(svg)))
+                .collect::<serde_json::Map<_, _>>()
+                .into();
+            for (k, id, saved) in [("a", r.a, &sa), ("b", r.b, &sb)] {
+                let ev = compute::evaluate(&saved.doc, false)?;
+                let mut v =
+                    serde_json::to_value(&ev).map_err(|e| ApiError::Internal(e.to_string()))?;
+                v["id"] = json!(id);
+                v["name"] = json!(saved.row.name);
+                out[k] = v;
+            }
+            Ok(out)
+        },
+    )
     .await??;
     Ok(Json(v).into_response())
 }

@@ -260,11 +260,9 @@ pub fn validate(d: &Doc) -> Vec<FieldError> {
                     e.push(FieldError::new(f, format!("at most {MAX_EXPR} characters")));
                 }
             }
-            if !(finite(d.plant.delay) && d.plant.delay >= 0.0 && d.plant.delay <= 1e4) {
-                e.push(FieldError::new(
-                    "plant.delay",
-                    "the dead time must be between 0 and 1e4 s",
-                ));
+            // the core's one limit, with its message: an expression's exp(-T*s) is refused the same way
+            if let Err(x) = seigyo::delay::check_dead_time(d.plant.delay) {
+                e.push(FieldError::new("plant.delay", x.to_string()));
             }
         }
         other => e.push(FieldError::new(

@@ -11,6 +11,13 @@ use common::{Client, raw};
 use serde_json::{Value, json};
 
 fn studio(deadline: Duration) -> (seigyo_studio::Running, Client, std::path::PathBuf) {
+    studio_with(deadline, None)
+}
+
+fn studio_with(
+    deadline: Duration,
+    workers: Option<usize>,
+) -> (seigyo_studio::Running, Client, std::path::PathBuf) {
     static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let dir = std::env::temp_dir().join(format!(
         "seigyo-studio-api-{}-{}",
@@ -22,6 +29,7 @@ fn studio(deadline: Duration) -> (seigyo_studio::Running, Client, std::path::Pat
     cfg.port = 0;
     cfg.db = dir.join("studio.sqlite3");
     cfg.compute_deadline = deadline;
+    cfg.workers = workers;
     let r = seigyo_studio::start(cfg).unwrap();
     let c = Client {
         port: r.port,
@@ -370,13 +378,23 @@ fn token_host_origin_size_and_paths_are_guarded() {
             401
         );
     }
-    let page = raw(
+    // the first visit with the token: to `/` with the session cookie (security.rs has the details)
+    let first = raw(
         port,
         "GET",
         &format!("/?token={}", c.token),
         &[("Host", &h)],
         b"",
     );
+    assert_eq!(first.status, 303);
+    let cookie = first
+        .header("set-cookie")
+        .unwrap()
+        .split(';')
+        .next()
+        .unwrap()
+        .to_string();
+    let page = raw(port, "GET", "/", &[("Host", &h), ("Cookie", &cookie)], b"");
     assert_eq!(page.status, 200);
     assert!(page.body.contains("seigyo studio"));
     assert!(
@@ -485,7 +503,11 @@ fn a_long_computation_answers_with_an_error_and_the_server_keeps_serving() {
     assert_eq!(a.status, 503, "{}", a.body);
     assert_eq!(a.json()["error"]["kind"], "timeout");
     assert!(t0.elapsed() < Duration::from_secs(5));
-    // the server still answers (the abandoned computation holds one of the pool's permits at most)
+    // the computation itself was stopped at its deadline: its worker is free (issue 18 item 2: it once
+    // kept running for minutes)
+    c.wait_running(0, Duration::from_secs(3));
+    let h = c.get("/api/health").json();
+    assert_eq!(h["computations"]["stopped"], 1, "{h}");
     assert_eq!(c.get("/api/default").status, 200);
     running.stop();
     let _ = std::fs::remove_dir_all(&dir);
@@ -829,6 +851,209 @@ fn cdm_verdict_and_roots_are_the_characteristic_polynomials() {
         "Vieta: the roots sum to -a2/a3 = -5: {ch}"
     );
     assert!(roots.iter().all(|r| r[0].as_f64().unwrap() < 0.0), "{ch}");
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The issue's slow design: "IAE-optimal" on `exp(-1e4*s)/(s+1)` (~8 s of a debug build's worker, once
+/// ~4 minutes of a release build's before its answer was dropped at the deadline).
+fn slow_doc(c: &Client) -> Value {
+    let mut doc = c.get("/api/default").json();
+    doc["name"] = json!("slow");
+    doc["plant"] = json!({"mode": "expr", "expr": "exp(-1e4*s)/(s+1)"});
+    doc["method"] = json!("pid");
+    doc["pid"]["rule"] = json!("optimal");
+    doc
+}
+
+/// Starts the slow design from `tab` on a thread; its answer comes out of the handle.
+fn start_slow(c: &Client, tab: &str) -> std::thread::JoinHandle<(common::Answer, Duration)> {
+    let (c, tab, doc) = (c.clone(), tab.to_string(), slow_doc(c));
+    std::thread::spawn(move || {
+        let t0 = std::time::Instant::now();
+        let a = c.send_tab(&tab, "POST", "/api/optimize", &json!({"doc": doc}));
+        (a, t0.elapsed())
+    })
+}
+
+/// Issue 18 item 2: two slow designs running (the issue's "busy for the whole time"): listing, saving,
+/// evaluating and the health check still answer at once; the Cancel request stops each tab's own
+/// computation (answered 499 `cancelled`) and frees its worker.
+#[test]
+fn slow_designs_never_block_storage_and_cancel_frees_their_workers() {
+    let (running, c, dir) = studio_with(Duration::from_secs(120), Some(4));
+    let slow_a = start_slow(&c, "tab-a");
+    let slow_b = start_slow(&c, "tab-b");
+    c.wait_running(2, Duration::from_secs(10));
+    let prompt = |what: &str, a: &common::Answer, t: Duration| {
+        assert_eq!(a.status, 200, "{what}: {}", a.body);
+        assert!(t < Duration::from_secs(5), "{what} took {t:?}");
+        println!("{what} beside two slow designs: {} ms", t.as_millis());
+    };
+    let timed = |f: &dyn Fn() -> common::Answer| {
+        let t0 = std::time::Instant::now();
+        let a = f();
+        (a, t0.elapsed())
+    };
+    let doc = c.get("/api/default").json();
+    let (a, t) = timed(&|| c.get("/api/designs"));
+    prompt("list", &a, t);
+    let (a, t) = timed(&|| c.get("/api/health"));
+    prompt("health", &a, t);
+    let (a, t) = timed(&|| c.send_tab("tab-c", "POST", "/api/designs", &json!({"doc": doc})));
+    prompt("save", &a, t);
+    let (a, t) = timed(&|| c.send_tab("tab-c", "POST", "/api/evaluate", &json!({"doc": doc})));
+    prompt("evaluate", &a, t);
+    // both still running (the check above is meaningful), then tab A's Cancel: only A's stops
+    assert_eq!(
+        c.running(),
+        2,
+        "the slow designs ended before the test could use them"
+    );
+    let cancel = |tab: &str| {
+        common::raw(
+            c.port,
+            "POST",
+            "/api/cancel",
+            &[
+                ("Host", &c.host()),
+                ("X-Seigyo-Token", &c.token),
+                ("X-Seigyo-Tab", tab),
+            ],
+            b"",
+        )
+    };
+    let t0 = std::time::Instant::now();
+    let r = cancel("tab-a");
+    assert_eq!(r.status, 200, "{}", r.body);
+    assert_eq!(r.json()["cancelled"], 1);
+    let (a, _) = slow_a.join().unwrap();
+    assert_eq!(a.status, 499, "{}", a.body);
+    assert_eq!(a.json()["error"]["kind"], "cancelled");
+    c.wait_running(1, Duration::from_secs(3));
+    println!(
+        "tab A's worker freed {} ms after Cancel",
+        t0.elapsed().as_millis()
+    );
+    // a tab with nothing running: nothing cancelled; then B's
+    assert_eq!(cancel("tab-z").json()["cancelled"], 0);
+    assert_eq!(cancel("tab-b").json()["cancelled"], 1);
+    let (b, _) = slow_b.join().unwrap();
+    assert_eq!(b.status, 499, "{}", b.body);
+    c.wait_running(0, Duration::from_secs(3));
+    let h = c.get("/api/health").json();
+    assert_eq!(h["computations"]["stopped"], 2, "{h}");
+    // a cancel names its tab; a malformed tab is refused
+    let r = common::raw(
+        c.port,
+        "POST",
+        "/api/cancel",
+        &[("Host", &c.host()), ("X-Seigyo-Token", &c.token)],
+        b"",
+    );
+    assert_eq!(r.status, 400, "{}", r.body);
+    assert_eq!(cancel("no spaces allowed").status, 400);
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 18 item 2: a newer design request from the same tab cancels the older one (its answer would
+/// not be drawn); another tab's request does not.
+#[test]
+fn a_newer_request_from_the_same_tab_cancels_the_older() {
+    let (running, c, dir) = studio_with(Duration::from_secs(120), Some(4));
+    let doc = c.get("/api/default").json();
+    let slow = start_slow(&c, "tab-a");
+    c.wait_running(1, Duration::from_secs(10));
+    // another tab: the slow design goes on
+    let other = c.send_tab("tab-b", "POST", "/api/evaluate", &json!({"doc": doc}));
+    assert_eq!(other.status, 200, "{}", other.body);
+    assert_eq!(c.running(), 1, "tab B's request stopped tab A's design");
+    // the same tab: the newer request is answered, the older one cancelled
+    let t0 = std::time::Instant::now();
+    let newer = c.send_tab("tab-a", "POST", "/api/evaluate", &json!({"doc": doc}));
+    assert_eq!(newer.status, 200, "{}", newer.body);
+    let (old, _) = slow.join().unwrap();
+    assert_eq!(old.status, 499, "{}", old.body);
+    let e = old.json();
+    assert_eq!(e["error"]["kind"], "cancelled");
+    assert!(
+        e["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("newer request"),
+        "{e}"
+    );
+    c.wait_running(0, Duration::from_secs(3));
+    println!(
+        "the older design stopped, its worker free, {} ms after the newer request",
+        t0.elapsed().as_millis()
+    );
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A client that goes away (a closed tab, a reload) cancels its computation: the worker is freed.
+#[test]
+fn a_client_that_goes_away_frees_its_worker() {
+    use std::io::Write;
+    let (running, c, dir) = studio_with(Duration::from_secs(120), Some(4));
+    let body = json!({"doc": slow_doc(&c)}).to_string();
+    let mut s = std::net::TcpStream::connect(("127.0.0.1", c.port)).unwrap();
+    write!(
+        s,
+        "POST /api/optimize HTTP/1.1\r\nHost: {}\r\nX-Seigyo-Token: {}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        c.host(),
+        c.token,
+        body.len()
+    )
+    .unwrap();
+    c.wait_running(1, Duration::from_secs(10));
+    drop(s);
+    c.wait_running(0, Duration::from_secs(5));
+    running.stop();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// One dead-time limit, the core's, for both ways of giving the plant: the same values refused with the
+/// same message (issue 18 item 2: expressions took `exp(-1e9*s)`, coefficients stopped at 1e4 s).
+#[test]
+fn one_dead_time_limit_for_expressions_and_coefficients() {
+    let (running, c, dir) = studio(Duration::from_secs(30));
+    let doc = c.get("/api/default").json();
+    let message = |d: &Value, field: &str| -> String {
+        let a = c.send("POST", "/api/evaluate", &json!({"doc": d}));
+        assert_eq!(a.status, 400, "{}", a.body);
+        let e = a.json();
+        let f = e["error"]["fields"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["field"] == field)
+            .unwrap_or_else(|| panic!("no {field} error: {e}"))
+            .clone();
+        f["message"].as_str().unwrap().to_string()
+    };
+    for (tau, ok) in [(1e4, true), (1.0001e4, false), (1e9, false)] {
+        let mut coeffs = doc.clone();
+        coeffs["plant"]["mode"] = json!("coeffs");
+        coeffs["plant"]["delay"] = json!(tau);
+        let mut expr = doc.clone();
+        expr["plant"] =
+            json!({"mode": "expr", "expr": format!("exp(-{tau:e}*s)/(0.25*s^3+1.25*s^2+s)")});
+        if ok {
+            // taken (the CDM design may then refuse for its own reasons, never for the dead time)
+            for d in [&coeffs, &expr] {
+                let a = c.send("POST", "/api/evaluate", &json!({"doc": d}));
+                assert!(!a.body.contains("dead time"), "{tau}: {}", a.body);
+            }
+            continue;
+        }
+        let want = seigyo::delay::check_dead_time(tau).unwrap_err().to_string();
+        assert_eq!(message(&coeffs, "plant.delay"), want);
+        let m = message(&expr, "plant.expr");
+        assert!(m.starts_with(&want), "{tau}: '{m}' vs '{want}'");
+    }
     running.stop();
     let _ = std::fs::remove_dir_all(&dir);
 }

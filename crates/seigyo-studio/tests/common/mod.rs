@@ -121,6 +121,49 @@ impl Client {
     pub fn send(&self, method: &str, path: &str, body: &serde_json::Value) -> Answer {
         self.try_send(method, path, body).expect("request")
     }
+    /// A request from the page's tab `tab` (`X-Seigyo-Tab`).
+    pub fn send_tab(
+        &self,
+        tab: &str,
+        method: &str,
+        path: &str,
+        body: &serde_json::Value,
+    ) -> Answer {
+        let h = self.host();
+        raw(
+            self.port,
+            method,
+            path,
+            &[
+                ("Host", &h),
+                ("X-Seigyo-Token", &self.token),
+                ("X-Seigyo-Tab", tab),
+                ("Content-Type", "application/json"),
+            ],
+            body.to_string().as_bytes(),
+        )
+    }
+    /// `GET /api/health`'s `computations.running`.
+    pub fn running(&self) -> u64 {
+        self.get("/api/health").json()["computations"]["running"]
+            .as_u64()
+            .expect("computations.running")
+    }
+    /// Waits until `computations.running` is `n` (at most `limit`); returns the time it took.
+    pub fn wait_running(&self, n: u64, limit: Duration) -> Duration {
+        let t0 = std::time::Instant::now();
+        loop {
+            let r = self.running();
+            if r == n {
+                return t0.elapsed();
+            }
+            assert!(
+                t0.elapsed() < limit,
+                "{r} computations running after {limit:?}, {n} expected"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
     pub fn try_send(
         &self,
         method: &str,
