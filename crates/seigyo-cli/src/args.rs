@@ -16,6 +16,9 @@ pub struct Cli {
     /// Print exactly one JSON object on stdout.
     #[arg(long, global = true)]
     pub json: bool,
+    /// Stop the computation if it runs longer than SECONDS (exit 1, kind "cancelled")
+    #[arg(long, global = true, value_name = "SECONDS")]
+    pub time_limit: Option<f64>,
     #[command(subcommand)]
     pub cmd: Cmd,
 }

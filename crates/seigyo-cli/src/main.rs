@@ -52,7 +52,40 @@ fn main() -> ExitCode {
             Err(f) => output::report(f, json, None),
         };
     }
-    match cmd::run(cli.cmd) {
+    let limit = match cli.time_limit {
+        None => seigyo::cancel::Cancel::never(),
+        Some(s) if s.is_finite() && s > 0.0 && s <= 1e9 => {
+            seigyo::cancel::Cancel::after(std::time::Duration::from_secs_f64(s))
+        }
+        Some(s) => {
+            return output::report(
+                Failure::new(
+                    Kind::Usage,
+                    format!("--time-limit must be a positive number of seconds, not {s}"),
+                ),
+                json,
+                None,
+            );
+        }
+    };
+    // the core's long loops check the limit; a command stopped by it fails as cancelled whatever its own
+    // error became on the way (a design file's, a report's)
+    let done = limit.scope(|| cmd::run(cli.cmd));
+    if let Some(reason) = limit.reason() {
+        let seconds = cli.time_limit.unwrap_or_default();
+        return output::report(
+            Failure::new(
+                Kind::Core {
+                    name: "cancelled",
+                    input: false,
+                },
+                format!("{reason} (--time-limit {seconds} s)"),
+            ),
+            json,
+            None,
+        );
+    }
+    match done {
         Ok(o) => output::print(o, json),
         Err(f) => output::report(f, json, None),
     }

@@ -491,3 +491,57 @@ fn messages_say_what_happened() {
         "{err}"
     );
 }
+
+/// Issue 18 item 2: `--time-limit` stops a long computation in the core (the IAE optimisation of
+/// `e^{-1e4 s}/(s + 1)` takes ~8 s of a debug build): exit 1 with the core's "cancelled" kind and a message
+/// that says so, well before the computation would have ended; a limit that is not a positive number is
+/// a usage error.
+#[test]
+fn a_time_limit_stops_the_computation() {
+    let t0 = std::time::Instant::now();
+    let (code, out, err) = seigyo(&[
+        "--time-limit",
+        "0.3",
+        "tune",
+        "optimal",
+        "--plant",
+        "exp(-1e4*s)/(s+1)",
+        "--n",
+        "10",
+    ]);
+    let dt = t0.elapsed();
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(
+        err.contains("ran past its time limit and was stopped (--time-limit 0.3 s)"),
+        "{err}"
+    );
+    assert!(dt < std::time::Duration::from_secs(5), "{dt:?}");
+    // the same design in a design file (its error passes through the report's): the same kind with --json
+    let file = tmp("slow.toml");
+    std::fs::write(
+        &file,
+        "[plant]\nexpr = \"exp(-1e4*s)/(s+1)\"\n\n[[design]]\nname = \"IAE\"\nmethod = \"tune\"\nrule = \"optimal\"\ncriterion = \"iae\"\nn = 10\n",
+    )
+    .unwrap();
+    let (code, out, _) = seigyo(&[
+        "--json",
+        "--time-limit",
+        "0.3",
+        "design",
+        &file.to_string_lossy(),
+        "-o",
+        &tmp("time-limit").to_string_lossy(),
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        (code, v["error"]["kind"].as_str()),
+        (1, Some("cancelled")),
+        "{v}"
+    );
+    for bad in ["0", "-1", "nan", "inf"] {
+        let (code, _, err) = seigyo(&["--time-limit", bad, "model", "1/(s+1)"]);
+        assert_eq!(code, 2, "{bad}: {err}");
+    }
+    let (code, _, _) = seigyo(&["--time-limit", "60", "model", "1/(s+1)"]);
+    assert_eq!(code, 0);
+}

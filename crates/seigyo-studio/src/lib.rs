@@ -58,7 +58,8 @@ pub struct Config {
     /// Longest a computation may take: then it is cancelled (its worker freed) and its request answered
     /// with an error.
     pub compute_deadline: Duration,
-    /// Computations at a time (default: the number of cores, at least 2).
+    /// Computations at a time (default: twice the number of cores, at least 4, so that two slow designs
+    /// leave room for everyone else's; each is cancelled at its deadline anyway).
     pub workers: Option<usize>,
 }
 
@@ -182,11 +183,7 @@ pub fn start(cfg: Config) -> Result<Running, String> {
         .port();
     let workers = cfg
         .workers
-        .unwrap_or_else(|| {
-            std::thread::available_parallelism()
-                .map_or(2, |n| n.get())
-                .max(2)
-        })
+        .unwrap_or_else(|| (2 * std::thread::available_parallelism().map_or(2, |n| n.get())).max(4))
         .max(1);
     let jobs = Arc::new(Jobs::new(workers));
     let csp = HeaderValue::from_str(&http::content_security_policy(PAGE))
