@@ -169,7 +169,7 @@ pub fn content_security_policy(page: &str) -> String {
 pub fn script_hash(page: &str) -> Option<String> {
     let start = page.find("<script>")? + "<script>".len();
     let end = start + page[start..].find("</script>")?;
-    Some(base64(&sha256(page[start..end].as_bytes())))
+    Some(base64(&sha256(&page.as_bytes()[start..end])))
 }
 
 /// Adds the security headers to every response, whatever answered it (the guard's 401 and 403, the
