@@ -4,6 +4,7 @@
 //! | probe | expected |
 //! |---|---|
 //! | a client that sends half its headers, then nothing | the connection closed after the 5 s header timeout |
+//! | a kept-alive connection left idle after its answer | closed after the same timeout |
 //! | 50 such clients at once | all closed after the timeout; a normal request answered meanwhile |
 //! | a body announced as 100 MB | 413 at once, without waiting for it |
 //! | a body announced as 1000 bytes, 10 sent | 408 after the 10 s body timeout |
@@ -123,6 +124,59 @@ fn slow_and_partial_requests_are_cut_off() {
             a.map_or("no answer".into(), |a| format!("status {}", a.status))
         ),
         dt >= Duration::from_millis(4500) && dt < Duration::from_secs(9),
+    );
+
+    // a kept-alive connection left idle after its answer
+    let idle = {
+        let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(40))).unwrap();
+        s.write_all(
+            format!("GET /api/default HTTP/1.1\r\nHost: {host}\r\nX-Seigyo-Token: {token}\r\n\r\n")
+                .as_bytes(),
+        )
+        .unwrap();
+        // the answer (Content-Length bytes after the head), then the wait for the server to close
+        let mut buf = Vec::new();
+        let mut chunk = [0u8; 4096];
+        let answered = loop {
+            let n = s.read(&mut chunk).unwrap_or(0);
+            if n == 0 {
+                break false;
+            }
+            buf.extend_from_slice(&chunk[..n]);
+            let text = String::from_utf8_lossy(&buf).to_string();
+            if let Some((head, body)) = text.split_once("\r\n\r\n") {
+                let len = head
+                    .lines()
+                    .find_map(|l| {
+                        l.to_ascii_lowercase()
+                            .strip_prefix("content-length:")
+                            .map(|v| v.trim().to_string())
+                    })
+                    .and_then(|v| v.parse::<usize>().ok())
+                    .unwrap_or(0);
+                if body.len() >= len {
+                    break true;
+                }
+            }
+        };
+        let t0 = Instant::now();
+        let closed = matches!(s.read(&mut chunk), Ok(0) | Err(_));
+        (answered, closed, t0.elapsed())
+    };
+    t.row(
+        "a kept-alive connection, idle after its answer",
+        "closed after the 5 s header timeout",
+        format!(
+            "answered: {}; closed: {} after {:.1} s",
+            idle.0,
+            idle.1,
+            idle.2.as_secs_f64()
+        ),
+        idle.0
+            && idle.1
+            && idle.2 >= Duration::from_millis(4500)
+            && idle.2 < Duration::from_secs(9),
     );
 
     // 50 of them at once; a normal request answered meanwhile
