@@ -463,9 +463,25 @@ fn prbs_is_maximum_length() {
         }
     }
     for order in 13..=20u32 {
-        // Balance of a maximum-length sequence: 2^(n-1) ones.
-        let ones = mls_bits(order).unwrap().iter().filter(|&&x| x).count();
-        assert_eq!(ones, 1 << (order - 1), "order {order}");
+        // The window property, equivalent to maximum length (Golomb, Shift Register Sequences, 1967, ch.
+        // III): every nonzero n-bit word appears exactly once among the 2^n - 1 cyclic windows of n bits.
+        let b = mls_bits(order).unwrap();
+        let l = (1usize << order) - 1;
+        assert_eq!(b.len(), l);
+        let mut seen = vec![false; l + 1];
+        let mask = l; // n ones
+        let mut word = 0usize;
+        for &x in b.iter().take(order as usize - 1) {
+            word = (word << 1 | usize::from(x)) & mask;
+        }
+        for i in 0..l {
+            word = (word << 1 | usize::from(b[(i + order as usize - 1) % l])) & mask;
+            assert!(
+                word != 0 && !seen[word],
+                "order {order}: word {word:#x} at {i}"
+            );
+            seen[word] = true;
+        }
     }
     assert!(mls_bits(1).is_err() && mls_bits(21).is_err());
     let e = prbs(4, 3, 0.5, 100.0, 2).unwrap();
@@ -504,4 +520,93 @@ fn chirp_and_step() {
         [0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 2.0, 2.0, 2.0, 2.0]
     );
     assert!((s.crest_factor - 2f64.sqrt()).abs() < 1e-12);
+}
+
+/// The Welch std with overlapping segments counts them as `n_eff` independent averages (Welch 1967): over
+/// 200 seeded records of white noise through an FIR (no leakage) with output noise, the empirical rms error
+/// `sqrt(E|H1 - H|^2)` over the lines is the reported std to within 6 % at 0, 50 and 75 % Hann overlap
+/// (counting the segments as independent would report 75 % overlap's std 28 % too small: n_d/n_eff = 1.9).
+#[test]
+fn welch_std_with_overlap_matches_monte_carlo() {
+    let (b, a, fs) = (vec![0.5, 0.3, 0.1], 0.0, 1000.0);
+    for overlap in [0.0, 0.5, 0.75] {
+        let opts = WelchOptions {
+            segment_samples: 128,
+            overlap,
+            window: Window::Hann,
+        };
+        let (mut err2, mut rep2, mut count) = (0.0, 0.0, 0usize);
+        let mut n_eff_note = String::new();
+        for trial in 0..200u64 {
+            let (u, y) = discrete(&b, a, 1 << 13, 1000 + trial);
+            let mut rng = Gauss(7000 + trial);
+            let yn: Vec<f64> = y.iter().map(|v| v + 0.5 * rng.next()).collect();
+            let f = welch_frd(&record(u, yn, fs), "u", "y", &opts).unwrap();
+            let sd = f.std_dev.as_ref().unwrap();
+            for ((w, z), s) in f.freq_rad_s.iter().zip(&f.response).zip(sd) {
+                err2 += (z - discrete_response(&b, a, *w, fs)).norm_sqr();
+                rep2 += s * s;
+                count += 1;
+            }
+            n_eff_note = f.notes[0].clone();
+        }
+        let ratio = (err2 / rep2).sqrt();
+        println!(
+            "overlap {overlap}: empirical/reported std {ratio:.4} ({count} line estimates); {n_eff_note}"
+        );
+        assert!(
+            (ratio - 1.0).abs() < 0.06,
+            "overlap {overlap}: ratio {ratio}"
+        );
+    }
+}
+
+#[test]
+fn frd_loops_with_a_controller_and_their_stability() {
+    let w = seigyo::freq::logspace(1e-2, 1e3, 3000);
+    let g: Tf = "exp(-0.2*s)/((s+1)*(0.5*s+1))".parse().unwrap();
+    let c: Tf = "0.8 + 0.5/s".parse().unwrap();
+    let mut f = Frd::from_model(&g, &w).unwrap();
+    f.std_dev = Some(vec![0.01; w.len()]);
+    let l = f.series(&c).unwrap();
+    let exact = Frd::from_model(&(&c * &g), &w).unwrap();
+    for (k, (a, b)) in l.response.iter().zip(&exact.response).enumerate() {
+        assert!((a - b).norm() <= 1e-14 * b.norm(), "line {k}");
+        let sd = l.std_dev.as_ref().unwrap()[k];
+        assert!((sd - 0.01 * c.eval_jw(w[k]).norm()).abs() <= 1e-15 * sd.max(1.0));
+    }
+    let m = seigyo::freq::margins(&(&c * &g)).unwrap();
+    let fm = l.margins().unwrap();
+    assert!((fm.gain_margin.unwrap() / m.gain_margin.unwrap() - 1.0).abs() < 1e-5);
+    assert_eq!(fm.crossings.gain.len(), m.crossings.gain.len());
+    assert_eq!(fm.freq_range_rad_s, (1e-2, w[w.len() - 1]));
+    // no verdict from data unless the open loop is declared stable; declared, the model's verdict
+    let st = l.closed_loop_stability(false).unwrap();
+    assert_eq!(
+        (st.closed_loop_stable, st.stability.as_str()),
+        (None, "unknown: FRD")
+    );
+    for k in [0.5, 1.0, 2.0, 4.0, 8.0] {
+        let kt: Tf = format!("{k}").parse().unwrap();
+        let lk = l.series(&kt).unwrap();
+        let mk = seigyo::freq::margins(&(&kt * &(&c * &g))).unwrap();
+        let st = lk.closed_loop_stability(true).unwrap();
+        assert_eq!(
+            st.closed_loop_stable,
+            Some(mk.closed_loop_stable),
+            "k = {k}"
+        );
+        assert_eq!(
+            st.encirclements_cw,
+            Some(mk.nyquist.encirclements_cw),
+            "k = {k}"
+        );
+    }
+    // a controller with a pole at a measured line is refused
+    let f3 = Frd::from_model(&g, &[0.5, 1.0, 2.0]).unwrap();
+    let e = f3.series(&"1/(s^2+1)".parse().unwrap()).unwrap_err();
+    assert!(
+        e.is_input_error() && e.to_string().contains("1 rad/s"),
+        "{e}"
+    );
 }

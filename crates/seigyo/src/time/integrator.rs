@@ -327,7 +327,7 @@ pub(super) fn simulate_core(
     let nbp = bps.len();
     let mut hard: Vec<f64> = bps;
     hard.push(horizon);
-    if let Input::Samples { t, .. } = input {
+    if let Input::Samples { t, .. } | Input::Held { t, .. } = input {
         hard.extend(t.iter().cloned().filter(|x| *x > 0.0 && *x < horizon));
     }
     hard.sort_by(f64::total_cmp);
@@ -403,6 +403,9 @@ pub(super) fn simulate_core(
     let dot = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| x * y).sum() };
     let hw = [hermite_weights(1.0 / 3.0), hermite_weights(2.0 / 3.0)];
     for k in 0..steps {
+        if k % 1024 == 0 {
+            crate::cancel::check()?;
+        }
         let hk = hs[k];
         let st_idx = match cache_ix.get(&hk.to_bits()) {
             Some(i) => *i,
