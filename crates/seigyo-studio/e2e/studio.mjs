@@ -532,7 +532,7 @@ try {
     // no parser text for malformed requests (a value of the wrong type past column 500, a range of one
     // entry, a change without its value, a generic card's text for a number)
     const answers = await p.evaluate(async () => {
-      const h = { "X-Seigyo-Token": TOKEN, "Content-Type": "application/json" };
+      const h = { "Content-Type": "application/json" }; // the session cookie authenticates the page
       const d = await (await fetch("/api/default", { headers: h })).json();
       const post = async (body) => (await (await fetch("/api/evaluate", { method: "POST", headers: h, body })).json()).error;
       const long = JSON.parse(JSON.stringify(d));
