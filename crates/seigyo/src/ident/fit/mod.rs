@@ -54,7 +54,7 @@ use serde::Serialize;
 
 use super::{Frd, Record};
 
-mod expression;
+pub mod expression;
 use crate::error::{Error, Result};
 use crate::linalg::Matrix;
 use crate::poly::Poly;
